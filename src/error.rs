@@ -1,0 +1,126 @@
+//! The library's error type: a kind (what went wrong, stable) and a message
+//! (which face, which frame, which argument).
+
+use std::fmt;
+
+/// What went wrong. Each kind maps to exactly one C status code, so kinds are
+/// only ever added, never renumbered or merged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum ErrorKind {
+    /// An argument is outside its documented domain (a count, an option, a window).
+    InvalidArgument,
+    /// A size computation (`V*K*3`, `3*F`, ...) overflows `usize`.
+    SizeOverflow,
+    /// An allocation failed.
+    OutOfMemory,
+    /// A bug in the library (a caught panic).
+    Internal,
+    /// Fewer than two frames.
+    TooFewFrames,
+    /// A triangle references a vertex index `>= V`.
+    IndexOutOfRange,
+    /// A triangle uses one vertex twice.
+    RepeatedVertex,
+    /// Two triangles have the same vertex set.
+    DuplicateTriangle,
+    /// An edge has more than two incident triangles.
+    NonManifoldEdge,
+    /// A vertex belongs to no triangle.
+    IsolatedVertex,
+    /// A position coordinate is NaN or infinite.
+    NonFinitePosition,
+    /// A frame time is NaN or infinite.
+    NonFiniteTime,
+    /// Frame times are not strictly increasing.
+    TimesNotIncreasing,
+    /// A triangle has zero area at a frame.
+    ZeroAreaTriangle,
+    /// A triangle collapses between two frames.
+    CollapsingTriangle,
+    /// A time integral did not converge within the quadrature depth limit.
+    QuadratureNotConverged,
+    /// A system matrix is singular or indefinite.
+    NotPositiveDefinite,
+    /// An array has the wrong length for the object it is used with.
+    DimensionMismatch,
+    /// A caller-provided buffer is too small.
+    BufferTooSmall,
+    /// A file could not be read or written.
+    Io,
+    /// A file is malformed.
+    Parse,
+    /// The frames of a sequence disagree (vertex count or faces).
+    FrameMismatch,
+    /// A long computation was cancelled by its progress callback.
+    Cancelled,
+    /// A region that nothing anchors (its solve would be singular).
+    Unanchored,
+}
+
+/// An error with a message naming the culprit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Error {
+    kind: ErrorKind,
+    message: String,
+}
+
+impl Error {
+    /// An error of `kind` with a human-readable `message`.
+    pub fn new(kind: ErrorKind, message: impl Into<String>) -> Self {
+        Error {
+            kind,
+            message: message.into(),
+        }
+    }
+
+    /// Shorthand for [`ErrorKind::InvalidArgument`].
+    pub fn invalid_argument(message: impl Into<String>) -> Self {
+        Error::new(ErrorKind::InvalidArgument, message)
+    }
+
+    /// The error's kind.
+    pub fn kind(&self) -> ErrorKind {
+        self.kind
+    }
+
+    /// The detail message (never empty for errors made by the library).
+    pub fn message(&self) -> &str {
+        &self.message
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Error {}
+
+impl From<std::collections::TryReserveError> for Error {
+    fn from(e: std::collections::TryReserveError) -> Self {
+        Error::new(ErrorKind::OutOfMemory, format!("allocation failed: {e}"))
+    }
+}
+
+/// The library's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// `a * b` or a [`ErrorKind::SizeOverflow`] error naming `what`.
+pub(crate) fn checked_mul(a: usize, b: usize, what: &str) -> Result<usize> {
+    a.checked_mul(b).ok_or_else(|| {
+        Error::new(
+            ErrorKind::SizeOverflow,
+            format!("{what}: {a} * {b} overflows"),
+        )
+    })
+}
+
+/// A vector of `len` copies of `value`, failing with `OutOfMemory` instead of aborting.
+pub(crate) fn try_vec<T: Clone>(len: usize, value: T) -> Result<Vec<T>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(len)?;
+    v.resize(len, value);
+    Ok(v)
+}
