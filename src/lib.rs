@@ -19,6 +19,7 @@ pub mod geometry;
 pub mod io;
 pub mod sequence;
 pub mod sparse;
+pub mod synthetic;
 
 pub use error::{Error, ErrorKind, Result};
 pub use sequence::{DegeneratePolicy, MeshSequence, SequenceOptions};
