@@ -8,6 +8,8 @@ use std::fmt;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum ErrorKind {
+    /// A required argument is missing (a NULL pointer at the C boundary).
+    NullArgument,
     /// An argument is outside its documented domain (a count, an option, a window).
     InvalidArgument,
     /// A size computation (`V*K*3`, `3*F`, ...) overflows `usize`.

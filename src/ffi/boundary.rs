@@ -1,0 +1,141 @@
+//! The panic boundary: every entry point runs its body through [`call`] or
+//! [`call_on`], which turn errors into status codes (recording the message)
+//! and caught panics into `MESHSEQ_ERR_INTERNAL`, poisoning the handle.
+
+use std::any::Any;
+use std::cell::Cell;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use super::last_error;
+use super::status::*;
+use crate::error::{Error, ErrorKind, Result};
+
+/// An opaque handle's state shared by all handle kinds: the value and a
+/// poison flag set when a panic escaped an operation on it.
+pub(crate) struct Handle<T> {
+    value: T,
+    poisoned: AtomicBool,
+}
+
+impl<T> Handle<T> {
+    pub(crate) fn new(value: T) -> Self {
+        Handle {
+            value,
+            poisoned: AtomicBool::new(false),
+        }
+    }
+
+    pub(crate) fn get(&self) -> &T {
+        &self.value
+    }
+}
+
+/// Access to the [`Handle`] inside an opaque C handle type.
+pub(crate) trait Opaque {
+    type Inner;
+    /// The handle's name in messages ("sequence", "laplacian", ...).
+    const NAME: &'static str;
+    fn handle(&self) -> &Handle<Self::Inner>;
+}
+
+thread_local! {
+    static INJECTED_PANIC: Cell<Option<&'static str>> = const { Cell::new(None) };
+}
+
+/// Makes the next call of entry point `entry` on this thread panic inside
+/// the boundary (`None` clears it). For tests of the panic boundary only.
+#[doc(hidden)]
+pub fn inject_panic(entry: Option<&'static str>) {
+    INJECTED_PANIC.with(|c| c.set(entry));
+}
+
+fn fault_point(entry: &'static str) {
+    if INJECTED_PANIC.with(|c| c.get()) == Some(entry) {
+        INJECTED_PANIC.with(|c| c.set(None));
+        panic!("injected panic in {entry}");
+    }
+}
+
+fn panic_text(payload: &(dyn Any + Send)) -> &str {
+    payload
+        .downcast_ref::<&str>()
+        .copied()
+        .or_else(|| payload.downcast_ref::<String>().map(String::as_str))
+        .unwrap_or("non-string panic payload")
+}
+
+fn fail(error: &Error) -> meshseq_status {
+    last_error::set(error);
+    status_of(error.kind())
+}
+
+/// Runs `body` for entry point `entry` (a fallible call without a handle).
+pub(crate) fn call(entry: &'static str, body: impl FnOnce() -> Result<()>) -> meshseq_status {
+    match catch_unwind(AssertUnwindSafe(|| {
+        fault_point(entry);
+        body()
+    })) {
+        Ok(Ok(())) => MESHSEQ_OK,
+        Ok(Err(e)) => fail(&e),
+        Err(payload) => {
+            last_error::set_message(&format!(
+                "internal error in {entry}: {}",
+                panic_text(&*payload)
+            ));
+            MESHSEQ_ERR_INTERNAL
+        }
+    }
+}
+
+/// Runs `body` on the handle behind `ptr` for entry point `entry`: NULL and
+/// poisoned handles are refused; a panic poisons the handle.
+pub(crate) fn call_on<H: Opaque>(
+    entry: &'static str,
+    ptr: *const H,
+    body: impl FnOnce(&H::Inner) -> Result<()>,
+) -> meshseq_status {
+    // SAFETY: the caller passes NULL or a pointer obtained from this library's
+    // constructor for `H` and not yet freed (the documented contract).
+    let Some(h) = (unsafe { ptr.as_ref() }) else {
+        return null_argument(entry, H::NAME);
+    };
+    let handle = h.handle();
+    if handle.poisoned.load(Ordering::Acquire) {
+        last_error::set_message(&format!(
+            "{entry}: the {} was poisoned by an earlier internal error",
+            H::NAME
+        ));
+        return MESHSEQ_ERR_POISONED;
+    }
+    match catch_unwind(AssertUnwindSafe(|| {
+        fault_point(entry);
+        body(handle.get())
+    })) {
+        Ok(Ok(())) => MESHSEQ_OK,
+        Ok(Err(e)) => fail(&e),
+        Err(payload) => {
+            handle.poisoned.store(true, Ordering::Release);
+            last_error::set_message(&format!(
+                "internal error in {entry}: {}; the {} is now poisoned",
+                panic_text(&*payload),
+                H::NAME
+            ));
+            MESHSEQ_ERR_INTERNAL
+        }
+    }
+}
+
+/// Records and returns `MESHSEQ_ERR_NULL_ARGUMENT` for argument `name`.
+pub(crate) fn null_argument(entry: &str, name: &str) -> meshseq_status {
+    last_error::set_message(&format!("{entry}: argument `{name}` is NULL"));
+    MESHSEQ_ERR_NULL_ARGUMENT
+}
+
+/// The error for a NULL required argument `name` (inside a body).
+pub(crate) fn null(name: &str) -> Error {
+    Error::new(
+        ErrorKind::NullArgument,
+        format!("argument `{name}` is NULL"),
+    )
+}

@@ -1,0 +1,118 @@
+//! Conversions between raw C arguments and Rust values: the only place where
+//! caller pointers become slices. Each function states the contract it relies on.
+
+use std::mem::size_of;
+
+use super::boundary::null;
+use crate::error::{Error, ErrorKind, Result, checked_mul};
+
+/// The `len` elements at `ptr` (argument `name`), NULL refused unless `len == 0`.
+pub(crate) fn slice<'a, T>(ptr: *const T, len: usize, name: &str) -> Result<&'a [T]> {
+    if len == 0 {
+        return Ok(&[]);
+    }
+    if ptr.is_null() {
+        return Err(null(name));
+    }
+    checked_mul(len, size_of::<T>(), name)?;
+    // SAFETY: the documented contract of every entry point is that a non-NULL
+    // array argument points to at least `len` initialised elements that stay
+    // valid and unmodified for the duration of the call; `len * size_of::<T>()`
+    // was checked not to overflow.
+    Ok(unsafe { std::slice::from_raw_parts(ptr, len) })
+}
+
+/// The `len` writable elements at `ptr` (argument `name`).
+pub(crate) fn slice_mut<'a, T>(ptr: *mut T, len: usize, name: &str) -> Result<&'a mut [T]> {
+    if len == 0 {
+        return Ok(&mut []);
+    }
+    if ptr.is_null() {
+        return Err(null(name));
+    }
+    checked_mul(len, size_of::<T>(), name)?;
+    // SAFETY: as for `slice`, and the caller guarantees exclusive access to
+    // the buffer during the call (it is an output argument).
+    Ok(unsafe { std::slice::from_raw_parts_mut(ptr, len) })
+}
+
+/// Copies `src` into the caller buffer `dst` of capacity `cap` elements;
+/// `MESHSEQ_ERR_BUFFER_TOO_SMALL` (buffer untouched) when it does not fit.
+pub(crate) fn copy_out<T: Copy>(src: &[T], dst: *mut T, cap: usize, name: &str) -> Result<()> {
+    if cap < src.len() {
+        return Err(Error::new(
+            ErrorKind::BufferTooSmall,
+            format!("`{name}` holds {cap} elements, {} are needed", src.len()),
+        ));
+    }
+    slice_mut(dst, src.len(), name)?.copy_from_slice(src);
+    Ok(())
+}
+
+/// Writes `value` through the out-pointer `ptr` (argument `name`).
+pub(crate) fn write<T>(ptr: *mut T, value: T, name: &str) -> Result<()> {
+    if ptr.is_null() {
+        return Err(null(name));
+    }
+    // SAFETY: a non-NULL out-pointer argument points to writable storage for
+    // one `T` (the documented contract).
+    unsafe { ptr.write(value) };
+    Ok(())
+}
+
+/// Writes `value` through `ptr` when it is not NULL (optional out-arguments).
+pub(crate) fn write_optional<T>(ptr: *mut T, value: T) {
+    if !ptr.is_null() {
+        // SAFETY: as in `write`.
+        unsafe { ptr.write(value) };
+    }
+}
+
+/// Reads an options struct whose first field is `size_t struct_size`: NULL
+/// gives `default`; a smaller (older) struct keeps the defaults of the fields
+/// it lacks; a larger (newer) one is refused.
+///
+/// `T` must be `repr(C)` with only integer and floating-point fields, so any
+/// byte pattern the caller supplies is a valid `T`.
+pub(crate) fn options<T: Copy>(ptr: *const T, default: T, name: &str) -> Result<T> {
+    if ptr.is_null() {
+        return Ok(default);
+    }
+    // SAFETY: a non-NULL options pointer points to a struct that starts with
+    // an initialised `size_t struct_size` (the documented contract).
+    let size = unsafe { ptr.cast::<usize>().read_unaligned() };
+    if size < size_of::<usize>() || size > size_of::<T>() {
+        return Err(Error::invalid_argument(format!(
+            "`{name}`.struct_size is {size}; this library's struct is {} bytes (set it with the _options_default function)",
+            size_of::<T>()
+        )));
+    }
+    let mut out = default;
+    // SAFETY: `size` bytes of the caller's struct are readable (its own
+    // struct_size says so), `size <= size_of::<T>()` so they fit in `out`, and
+    // `T` accepts any byte pattern (integer and float fields only).
+    unsafe {
+        std::ptr::copy_nonoverlapping(ptr.cast::<u8>(), (&raw mut out).cast::<u8>(), size);
+    }
+    Ok(out)
+}
+
+/// The NUL-terminated UTF-8 string at `ptr` (argument `name`).
+pub(crate) fn c_str<'a>(ptr: *const std::ffi::c_char, name: &str) -> Result<&'a str> {
+    if ptr.is_null() {
+        return Err(null(name));
+    }
+    // SAFETY: a non-NULL string argument is NUL-terminated and valid for the call.
+    let s = unsafe { std::ffi::CStr::from_ptr(ptr) };
+    s.to_str()
+        .map_err(|_| Error::invalid_argument(format!("`{name}` is not valid UTF-8")))
+}
+
+/// Takes back ownership of a handle made by `Box::into_raw` (NULL: nothing).
+pub(crate) fn free<T>(ptr: *mut T) {
+    if !ptr.is_null() {
+        // SAFETY: `ptr` came from `Box::into_raw` in this library's
+        // constructor and is freed once (the documented contract of `_free`).
+        drop(unsafe { Box::from_raw(ptr) });
+    }
+}
