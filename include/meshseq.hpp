@@ -1,0 +1,212 @@
+// meshseq.hpp: a header-only C++17 wrapper over the meshseq C API.
+//
+// RAII, move-only handle classes; failures throw meshseq::Error carrying the
+// status code and the library's detail message; inputs are passed as
+// pointer + size views so sizes are checked against the counts. The first
+// handle constructed checks that this header and the linked library agree
+// on the ABI version and on the version string.
+#ifndef MESHSEQ_HPP
+#define MESHSEQ_HPP
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "meshseq.h"
+
+namespace meshseq {
+
+/// A failed call: the status code and the library's detail message.
+class Error : public std::runtime_error {
+public:
+    Error(meshseq_status status, const std::string &message)
+        : std::runtime_error(std::string(meshseq_status_str(status)) + ": " + message),
+          status_(status), detail_(message) {}
+    /// The MESHSEQ_ERR_* code.
+    meshseq_status status() const noexcept { return status_; }
+    /// The detail message alone (which face, which frame, which argument).
+    const std::string &detail() const noexcept { return detail_; }
+
+private:
+    meshseq_status status_;
+    std::string detail_;
+};
+
+/// Throws Error for any status but MESHSEQ_OK.
+inline void check(meshseq_status status) {
+    if (status != MESHSEQ_OK) throw Error(status, meshseq_last_error_message());
+}
+
+/// A read-only view of `size` elements (std::span is C++20).
+template <class T>
+struct View {
+    const T *data = nullptr;
+    std::size_t size = 0;
+    View() = default;
+    View(const T *d, std::size_t n) : data(d), size(n) {}
+    View(const std::vector<T> &v) : data(v.data()), size(v.size()) {}  // NOLINT: implicit on purpose
+};
+
+/// Throws std::logic_error when the header and the linked library disagree.
+inline void check_version() {
+    std::string header = std::to_string(MESHSEQ_VERSION_MAJOR) + "." +
+                         std::to_string(MESHSEQ_VERSION_MINOR) + "." +
+                         std::to_string(MESHSEQ_VERSION_PATCH);
+    if (meshseq_abi_version() != MESHSEQ_ABI_VERSION || header != meshseq_version())
+        throw std::logic_error("meshseq.hpp is version " + header + " (ABI " +
+                               std::to_string(MESHSEQ_ABI_VERSION) + ") but the library is " +
+                               meshseq_version() + " (ABI " +
+                               std::to_string(meshseq_abi_version()) + ")");
+}
+
+namespace detail {
+inline void ensure_version() {
+    static const bool checked = (check_version(), true);
+    (void)checked;
+}
+
+inline void require_size(const char *what, std::size_t got, std::size_t want) {
+    if (got != want)
+        throw std::invalid_argument(std::string(what) + " has " + std::to_string(got) +
+                                    " elements, expected " + std::to_string(want));
+}
+
+/// Move-only owner of a C handle freed by `Free`.
+template <class T, void (*Free)(T *)>
+class Owner {
+public:
+    Owner() = default;
+    explicit Owner(T *p) : p_(p) {}
+    Owner(const Owner &) = delete;
+    Owner &operator=(const Owner &) = delete;
+    Owner(Owner &&o) noexcept : p_(std::exchange(o.p_, nullptr)) {}
+    Owner &operator=(Owner &&o) noexcept {
+        if (this != &o) reset(std::exchange(o.p_, nullptr));
+        return *this;
+    }
+    ~Owner() { reset(nullptr); }
+    T *get() const noexcept { return p_; }
+    explicit operator bool() const noexcept { return p_ != nullptr; }
+
+private:
+    void reset(T *p) noexcept {
+        if (p_) Free(p_);
+        p_ = p;
+    }
+    T *p_ = nullptr;
+};
+}  // namespace detail
+
+/// Counts of a sequence.
+struct SequenceCounts {
+    std::size_t vertices = 0, triangles = 0, frames = 0, edges = 0;
+};
+
+/// A validated, immutable mesh sequence (wraps meshseq_sequence).
+class Sequence {
+public:
+    /// Builds a sequence from #F*3 indices and #K*V*3 frame-major doubles;
+    /// `times` is empty (0, 1, ..., K-1) or has K entries.
+    static Sequence from_f64(std::size_t n_vertices, View<std::uint32_t> triangles,
+                             std::size_t n_frames, View<double> positions,
+                             View<double> times = {},
+                             const meshseq_sequence_options *options = nullptr) {
+        validate_sizes(n_vertices, triangles, n_frames, positions.size, times);
+        meshseq_sequence *out = nullptr;
+        check(meshseq_sequence_new_f64(n_vertices, triangles.size / 3, n_frames, triangles.data,
+                                       positions.data, times.size ? times.data : nullptr, options,
+                                       &out));
+        return Sequence(out);
+    }
+
+    /// As from_f64(), from #K*V*3 frame-major floats.
+    static Sequence from_f32(std::size_t n_vertices, View<std::uint32_t> triangles,
+                             std::size_t n_frames, View<float> positions,
+                             View<double> times = {},
+                             const meshseq_sequence_options *options = nullptr) {
+        validate_sizes(n_vertices, triangles, n_frames, positions.size, times);
+        meshseq_sequence *out = nullptr;
+        check(meshseq_sequence_new_f32(n_vertices, triangles.size / 3, n_frames, triangles.data,
+                                       positions.data, times.size ? times.data : nullptr, options,
+                                       &out));
+        return Sequence(out);
+    }
+
+    /// Loads a folder of per-frame OBJ files (sorted by name).
+    static Sequence read_obj_dir(const std::string &dir,
+                                 const meshseq_sequence_options *options = nullptr) {
+        detail::ensure_version();
+        meshseq_sequence *out = nullptr;
+        check(meshseq_sequence_read_obj_dir(dir.c_str(), nullptr, options, &out));
+        return Sequence(out);
+    }
+
+    SequenceCounts counts() const {
+        SequenceCounts c;
+        check(meshseq_sequence_counts(get(), &c.vertices, &c.triangles, &c.frames, &c.edges));
+        return c;
+    }
+
+    /// #E*2 vertex indices, pairs (i < j) sorted.
+    std::vector<std::uint32_t> edges() const {
+        std::vector<std::uint32_t> e(2 * counts().edges);
+        check(meshseq_sequence_edges(get(), e.data(), e.size()));
+        return e;
+    }
+
+    /// #F*3 vertex indices.
+    std::vector<std::uint32_t> triangles() const {
+        std::vector<std::uint32_t> t(3 * counts().triangles);
+        check(meshseq_sequence_triangles(get(), t.data(), t.size()));
+        return t;
+    }
+
+    /// #V*3 doubles of frame `k`.
+    std::vector<double> frame_positions(std::size_t k) const {
+        std::vector<double> p(3 * counts().vertices);
+        check(meshseq_sequence_frame_positions_f64(get(), k, p.data(), p.size()));
+        return p;
+    }
+
+    /// #K frame times.
+    std::vector<double> times() const {
+        std::vector<double> t(counts().frames);
+        check(meshseq_sequence_times(get(), t.data(), t.size()));
+        return t;
+    }
+
+    /// (min, max) corners of the bounding box of all frames.
+    std::pair<std::array<double, 3>, std::array<double, 3>> bounding_box() const {
+        std::array<double, 3> lo{}, hi{};
+        check(meshseq_sequence_bounding_box(get(), lo.data(), hi.data()));
+        return {lo, hi};
+    }
+
+    /// The C handle (borrowed; valid while this object lives).
+    const meshseq_sequence *get() const noexcept { return h_.get(); }
+
+private:
+    explicit Sequence(meshseq_sequence *h) : h_(h) {}
+
+    template <class P>
+    static void validate_sizes(std::size_t v, View<std::uint32_t> tris, std::size_t k,
+                               std::size_t n_coords, View<P> times) {
+        detail::ensure_version();
+        if (tris.size % 3 != 0)
+            throw std::invalid_argument("triangles has " + std::to_string(tris.size) +
+                                        " indices, not a multiple of 3");
+        detail::require_size("positions", n_coords, v * k * 3);
+        if (times.size) detail::require_size("times", times.size, k);
+    }
+
+    detail::Owner<meshseq_sequence, meshseq_sequence_free> h_;
+};
+
+}  // namespace meshseq
+
+#endif  // MESHSEQ_HPP
