@@ -13,13 +13,19 @@
 #![deny(unsafe_op_in_unsafe_fn)]
 
 pub mod connectivity;
+pub mod duals;
 pub mod error;
 pub mod ffi;
 pub mod geometry;
 pub mod io;
+pub mod operator;
+pub mod quadrature;
 pub mod sequence;
 pub mod sparse;
 pub mod synthetic;
 
+pub use duals::SpatialDual;
 pub use error::{Error, ErrorKind, Result};
+pub use operator::{Laplacian, LaplacianOptions};
+pub use quadrature::Quadrature;
 pub use sequence::{DegeneratePolicy, MeshSequence, SequenceOptions};

@@ -1,0 +1,619 @@
+//! Dual cells of the space-time complex and their measures (SPEC §2–3):
+//! temporal edge lengths, the prism time measure, vertex duals (mass),
+//! spatial edge weights for both spatial duals, and temporal edge weights.
+//!
+//! Every time integral belongs to one (interval, triangle, half interval), so
+//! all integrals are computed independently in parallel and then summed per
+//! output entry in a fixed order: results do not depend on the thread count.
+
+use rayon::prelude::*;
+
+use crate::error::{Error, ErrorKind, Result};
+use crate::geometry::{Vec3, cross, dot, norm, sub};
+use crate::operator::LaplacianOptions;
+use crate::quadrature::{self, NotConverged, Quadrature, Sample};
+use crate::sequence::{DegeneratePolicy, MeshSequence};
+
+/// Which dual of a spatial edge is measured (SPEC §3.2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SpatialDual {
+    /// Circumcentric dual, Hodge ratio `cot(theta)/2` integrated over time
+    /// (default; the per-frame cotangent Laplacian for static sequences).
+    #[default]
+    Cotangent,
+    /// The paper's centroid dual: midpoint-to-centroid segments, integrated in
+    /// closed form and divided by the frame's edge length (all weights positive).
+    Barycentric,
+}
+
+/// The measures of SPEC §2–3 for one sequence and one set of options.
+///
+/// Shapes (all frame-major, `V` vertices, `F` triangles, `E` edges, `K` frames):
+/// temporal lengths `h` and weights `wt` are `(K-1) x V`, prism lengths `H` are
+/// `(K-1) x F`, the mass `m` is `K x V`, spatial weights `w` are `K x E` (edge
+/// order of [`crate::connectivity::Connectivity::edges`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DualMeasures {
+    temporal_lengths: Vec<f64>,
+    prism_lengths: Vec<f64>,
+    mass: Vec<f64>,
+    spatial_weights: Vec<f64>,
+    temporal_duals: Vec<f64>,
+    temporal_weights: Vec<f64>,
+    stats: QuadratureStats,
+}
+
+/// What the adaptive rule did (all zero for fixed-node quadrature).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct QuadratureStats {
+    /// Number of (triangle, half interval) integrations.
+    pub integrations: usize,
+    /// How many of them bisected at least once.
+    pub bisected: usize,
+    /// Deepest bisection level reached (0: none).
+    pub max_depth: u32,
+}
+
+/// The time integrals of one triangle over one half interval.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct HalfIntegrals {
+    /// `int A(lambda) dlambda`.
+    area: f64,
+    /// Per corner `c`, for the edge opposite `c`: `int cot(theta_c)/2` (cotangent
+    /// dual) or `int |s_c(lambda)|` (barycentric dual).
+    spatial: [f64; 3],
+    /// Deepest bisection level used, `None` when not adaptive.
+    depth: Option<u32>,
+}
+
+/// The integrals of one triangle over one interval `k..k+1`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct PrismIntegrals {
+    /// `[lambda in 0..1/2 (frame k), lambda in 1/2..1 (frame k+1)]`.
+    halves: [HalfIntegrals; 2],
+    /// `A(1/2)`, the area at mid-interval.
+    mid_area: f64,
+}
+
+const HALVES: [(f64, f64); 2] = [(0.0, 0.5), (0.5, 1.0)];
+
+/// Entries per parallel task when integrating prisms (errors are reported for
+/// the first failing prism in (interval, triangle) order whatever the schedule).
+const PRISM_CHUNK: usize = 2048;
+
+impl DualMeasures {
+    /// Computes all measures of `seq` with `opts` (validated by the caller).
+    ///
+    /// Errors: a degenerate triangle flagged in `seq` under
+    /// [`DegeneratePolicy::Fail`] (naming triangle and frame or interval), or an
+    /// adaptive integral that does not converge (naming triangle, interval and
+    /// half interval; under [`DegeneratePolicy::Skip`] the triangle gets zero
+    /// weight on that half interval instead).
+    pub fn new(seq: &MeshSequence, opts: &LaplacianOptions) -> Result<Self> {
+        if opts.degenerate == DegeneratePolicy::Fail {
+            reject_degeneracies(seq)?;
+        }
+        let temporal_lengths = temporal_lengths(seq, opts.beta);
+        let prism_lengths = prism_lengths(seq, &temporal_lengths);
+        let prisms = prism_integrals(seq, opts)?;
+        let stats = quadrature_stats(&prisms);
+        let mass = mass(seq, &prism_lengths, &prisms);
+        let spatial_weights = spatial_weights(seq, opts.spatial_dual, &prism_lengths, &prisms);
+        let temporal_duals = temporal_duals(seq, &prisms);
+        let temporal_weights = temporal_duals
+            .par_iter()
+            .zip(&temporal_lengths)
+            .map(|(&a, &h)| a / h)
+            .collect();
+        Ok(DualMeasures {
+            temporal_lengths,
+            prism_lengths,
+            mass,
+            spatial_weights,
+            temporal_duals,
+            temporal_weights,
+            stats,
+        })
+    }
+
+    /// `h[k][i]`, `(K-1) x V`: 4D length of the temporal edge `v[k][i] -> v[k+1][i]`.
+    pub fn temporal_lengths(&self) -> &[f64] {
+        &self.temporal_lengths
+    }
+
+    /// `H[k][f]`, `(K-1) x F`: mean temporal length of prism `f x [k, k+1]`.
+    pub fn prism_lengths(&self) -> &[f64] {
+        &self.prism_lengths
+    }
+
+    /// `m[k][i]`, `K x V`: measure of the vertex dual (the mass).
+    pub fn mass(&self) -> &[f64] {
+        &self.mass
+    }
+
+    /// `w[k][e]`, `K x E`: spatial edge weights (dual measure / primal length).
+    pub fn spatial_weights(&self) -> &[f64] {
+        &self.spatial_weights
+    }
+
+    /// `dualT[k][i]`, `(K-1) x V`: barycentric area of vertex `i` at mid-interval.
+    pub fn temporal_duals(&self) -> &[f64] {
+        &self.temporal_duals
+    }
+
+    /// `wt[k][i] = dualT[k][i] / h[k][i]`, `(K-1) x V`: temporal edge weights.
+    pub fn temporal_weights(&self) -> &[f64] {
+        &self.temporal_weights
+    }
+
+    /// What the adaptive quadrature did.
+    pub fn quadrature_stats(&self) -> QuadratureStats {
+        self.stats
+    }
+}
+
+fn reject_degeneracies(seq: &MeshSequence) -> Result<()> {
+    let d = seq.degeneracies();
+    if let Some(&(k, f)) = d.zero_area.first() {
+        return Err(Error::new(
+            ErrorKind::ZeroAreaTriangle,
+            format!("triangle {f} has zero area in frame {k} (degenerate policy: fail)"),
+        ));
+    }
+    if let Some(&(k, f)) = d.collapsing.first() {
+        return Err(Error::new(
+            ErrorKind::CollapsingTriangle,
+            format!(
+                "triangle {f} collapses between frames {k} and {} (degenerate policy: fail)",
+                k + 1
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// `h[k][i] = hypot(sqrt(beta) (t[k+1]-t[k]), |p[k+1][i] - p[k][i]|)`, `(K-1) x V`.
+fn temporal_lengths(seq: &MeshSequence, beta: f64) -> Vec<f64> {
+    let (v, t) = (seq.n_vertices(), seq.times());
+    let sqrt_beta = beta.sqrt();
+    let mut h = vec![0.0; (seq.n_frames() - 1) * v];
+    h.par_chunks_mut(v).enumerate().for_each(|(k, hk)| {
+        let dt = sqrt_beta * (t[k + 1] - t[k]);
+        let (p0, p1) = (seq.frame(k), seq.frame(k + 1));
+        for (i, hi) in hk.iter_mut().enumerate() {
+            *hi = dt.hypot(norm(sub(p1[i], p0[i])));
+        }
+    });
+    h
+}
+
+/// `H[k][f] = (h[k][a] + h[k][b] + h[k][c]) / 3`, `(K-1) x F`.
+fn prism_lengths(seq: &MeshSequence, h: &[f64]) -> Vec<f64> {
+    let (v, tris) = (seq.n_vertices(), seq.connectivity().triangles());
+    let mut big_h = vec![0.0; (seq.n_frames() - 1) * tris.len()];
+    big_h
+        .par_chunks_mut(tris.len())
+        .enumerate()
+        .for_each(|(k, hk)| {
+            let hv = &h[k * v..(k + 1) * v];
+            for (out, t) in hk.iter_mut().zip(tris) {
+                *out = (hv[t[0] as usize] + hv[t[1] as usize] + hv[t[2] as usize]) / 3.0;
+            }
+        });
+    big_h
+}
+
+/// All prism integrals, `(K-1) x F`, in parallel chunks; the first error in
+/// (interval, triangle) order is returned.
+fn prism_integrals(seq: &MeshSequence, opts: &LaplacianOptions) -> Result<Vec<PrismIntegrals>> {
+    let n_tris = seq.n_triangles();
+    let mut out = vec![PrismIntegrals::default(); (seq.n_frames() - 1) * n_tris];
+    let results: Vec<Result<()>> = out
+        .par_chunks_mut(PRISM_CHUNK)
+        .enumerate()
+        .map(|(chunk, slots)| {
+            for (offset, slot) in slots.iter_mut().enumerate() {
+                let idx = chunk * PRISM_CHUNK + offset;
+                *slot = prism(seq, opts, idx / n_tris, idx % n_tris)?;
+            }
+            Ok(())
+        })
+        .collect();
+    results.into_iter().collect::<Result<()>>()?;
+    Ok(out)
+}
+
+/// The corner positions of triangle `f` at frames `k` and `k+1`.
+fn corners(seq: &MeshSequence, k: usize, f: usize) -> ([Vec3; 3], [Vec3; 3]) {
+    let t = seq.connectivity().triangles()[f];
+    let (p0, p1) = (seq.frame(k), seq.frame(k + 1));
+    (t.map(|v| p0[v as usize]), t.map(|v| p1[v as usize]))
+}
+
+/// Edges of a triangle moving linearly: edge `c` (opposite corner `c`) is
+/// `start[c] + lambda * delta[c]`, from corner `c+1` to corner `c+2`.
+#[derive(Debug, Clone, Copy)]
+struct MovingEdges {
+    start: [Vec3; 3],
+    delta: [Vec3; 3],
+}
+
+impl MovingEdges {
+    fn new(q0: [Vec3; 3], q1: [Vec3; 3]) -> Self {
+        let edge = |q: &[Vec3; 3], c: usize| sub(q[(c + 2) % 3], q[(c + 1) % 3]);
+        let start = [0, 1, 2].map(|c| edge(&q0, c));
+        let delta = [0, 1, 2].map(|c| sub(edge(&q1, c), start[c]));
+        MovingEdges { start, delta }
+    }
+
+    #[inline]
+    fn at(&self, lambda: f64) -> [Vec3; 3] {
+        [0, 1, 2].map(|c| {
+            let (s, d) = (self.start[c], self.delta[c]);
+            [
+                s[0] + lambda * d[0],
+                s[1] + lambda * d[1],
+                s[2] + lambda * d[2],
+            ]
+        })
+    }
+
+    /// Area at `lambda` (`|x| = sqrt(x.x)`: coordinates are far from overflow).
+    #[inline]
+    fn area(&self, lambda: f64) -> f64 {
+        let e = self.at(lambda);
+        let n = cross(e[1], e[2]);
+        0.5 * dot(n, n).sqrt()
+    }
+
+    /// Area and the three `cot/2`, with envelopes area and `1/(2 sin theta_c)`.
+    #[inline]
+    fn cotangent_sample(&self, lambda: f64) -> Sample<4> {
+        let e = self.at(lambda);
+        let n = cross(e[1], e[2]);
+        let twice_area = dot(n, n).sqrt();
+        let inv = 0.5 / twice_area;
+        let sq = [dot(e[0], e[0]), dot(e[1], e[1]), dot(e[2], e[2])];
+        // Corner c is spanned by edges c+1 and c+2 (one reversed): cos ~ -e1.e2.
+        let cos = [-dot(e[1], e[2]), -dot(e[2], e[0]), -dot(e[0], e[1])];
+        let area = 0.5 * twice_area;
+        Sample {
+            value: [area, cos[0] * inv, cos[1] * inv, cos[2] * inv],
+            envelope: [
+                area,
+                (sq[1] * sq[2]).sqrt() * inv,
+                (sq[2] * sq[0]).sqrt() * inv,
+                (sq[0] * sq[1]).sqrt() * inv,
+            ],
+        }
+    }
+}
+
+/// Integrals of triangle `f` over interval `k`, with degeneracies skipped and
+/// non-convergence handled per the policy.
+fn prism(
+    seq: &MeshSequence,
+    opts: &LaplacianOptions,
+    k: usize,
+    f: usize,
+) -> Result<PrismIntegrals> {
+    let skip = opts.degenerate == DegeneratePolicy::Skip;
+    if skip && seq.is_collapsing(k, f) {
+        return Ok(PrismIntegrals::default());
+    }
+    let (q0, q1) = corners(seq, k, f);
+    let edges = MovingEdges::new(q0, q1);
+    let mut out = PrismIntegrals {
+        mid_area: edges.area(0.5),
+        ..Default::default()
+    };
+    for (half, &(l0, l1)) in HALVES.iter().enumerate() {
+        if skip && seq.is_zero_area(k + half, f) {
+            continue;
+        }
+        out.halves[half] = match half_integrals(&edges, &q0, &q1, opts, l0, l1) {
+            Ok(h) => h,
+            Err(_) if skip => HalfIntegrals::default(),
+            Err((e, what)) => {
+                return Err(e.into_error(&format!(
+                    "triangle {f}, interval {k} (frames {k}..{}), lambda in [{l0}, {l1}], {what}",
+                    k + 1
+                )));
+            }
+        };
+    }
+    Ok(out)
+}
+
+/// One half interval `[l0, l1]` of one triangle.
+fn half_integrals(
+    edges: &MovingEdges,
+    q0: &[Vec3; 3],
+    q1: &[Vec3; 3],
+    opts: &LaplacianOptions,
+    l0: f64,
+    l1: f64,
+) -> Result<HalfIntegrals, (NotConverged, &'static str)> {
+    const COT_NAMES: [&str; 4] = [
+        "area",
+        "cotangent at corner 0",
+        "cotangent at corner 1",
+        "cotangent at corner 2",
+    ];
+    match opts.spatial_dual {
+        SpatialDual::Cotangent => {
+            let f = |l: f64| edges.cotangent_sample(l);
+            let (v, depth) = match opts.quadrature {
+                Quadrature::Adaptive { tol } => {
+                    let r = quadrature::adaptive(&f, l0, l1, tol)
+                        .map_err(|e| (e, COT_NAMES[e.component]))?;
+                    (r.value, Some(r.depth))
+                }
+                Quadrature::Fixed { nodes } => {
+                    (quadrature::fixed(&|l| f(l).value, l0, l1, nodes), None)
+                }
+            };
+            Ok(HalfIntegrals {
+                area: v[0],
+                spatial: [v[1], v[2], v[3]],
+                depth,
+            })
+        }
+        SpatialDual::Barycentric => {
+            let f = |l: f64| {
+                let a = edges.area(l);
+                Sample {
+                    value: [a],
+                    envelope: [a],
+                }
+            };
+            let (area, depth) = match opts.quadrature {
+                Quadrature::Adaptive { tol } => {
+                    let r = quadrature::adaptive(&f, l0, l1, tol).map_err(|e| (e, "area"))?;
+                    (r.value[0], Some(r.depth))
+                }
+                Quadrature::Fixed { nodes } => {
+                    (quadrature::fixed(&|l| f(l).value, l0, l1, nodes)[0], None)
+                }
+            };
+            let spatial = [0, 1, 2].map(|c| {
+                let (a, b) = (centroid_segment(q0, c), centroid_segment(q1, c));
+                segment_length_integral(a, sub(b, a), l0, l1)
+            });
+            Ok(HalfIntegrals {
+                area,
+                spatial,
+                depth,
+            })
+        }
+    }
+}
+
+/// From the midpoint of the edge opposite corner `c` to the centroid:
+/// `(2 q_c - q_{c+1} - q_{c+2}) / 6`.
+fn centroid_segment(q: &[Vec3; 3], c: usize) -> Vec3 {
+    let (a, b, o) = (q[(c + 1) % 3], q[(c + 2) % 3], q[c]);
+    [0, 1, 2].map(|x| (2.0 * o[x] - a[x] - b[x]) / 6.0)
+}
+
+/// `int_{l0}^{l1} |a + lambda d| dlambda` in closed form (SPEC §3.2), `l0 <= l1`.
+///
+/// This is `G(u(l1)) - G(u(l0))` with `G(u) = |d|/2 [u sqrt(u^2+c^2) + c^2
+/// asinh(u/c)]`, rearranged so that no two large terms cancel: with
+/// `P = (a + lambda d).d/|d|` (`= |d| u`), `Q = |a x d|/|d|` (`= |d| c`) and
+/// `S = |a + lambda d|`, on one side of `lambda* = -(a.d)/|d|^2`
+/// `u1 r1 - u0 r0` becomes `(u1-u0)(u1+u0)(u1^2+u0^2+c^2)/(u1 r1 + u0 r0)` and
+/// the `asinh` difference `ln((P1+S1)/(P0+S0))` via `ln_1p` of an exact-width
+/// quotient; across `lambda*` both parts are sums of like-signed terms. So it
+/// stays accurate as `d -> 0` and `c -> 0`; `d = 0` and `c = 0` are exact cases.
+pub fn segment_length_integral(a: Vec3, d: Vec3, l0: f64, l1: f64) -> f64 {
+    let width = l1 - l0;
+    let dd = dot(d, d);
+    if dd == 0.0 || width == 0.0 {
+        return norm(a) * width;
+    }
+    let dn = dd.sqrt();
+    let ad = dot(a, d);
+    let q = norm(cross(a, d)) / dn;
+    let (p0, p1) = ((ad + l0 * dd) / dn, (ad + l1 * dd) / dn);
+    let at = |l: f64| norm([a[0] + l * d[0], a[1] + l * d[1], a[2] + l * d[2]]);
+    let (s0, s1) = (at(l0), at(l1));
+    let q2_over_d = q * q / dn;
+    let (term1, term2) = if p0 >= 0.0 || p1 <= 0.0 {
+        let term1 = width * (p0 + p1) * (p0 * p0 + p1 * p1 + q * q) / (p0 * s0 + p1 * s1);
+        let term2 = if q == 0.0 {
+            0.0
+        } else if p0 >= 0.0 {
+            let x = width * dn * (s0 + s1 + p0 + p1) / ((s0 + s1) * (p0 + s0));
+            q2_over_d * x.ln_1p()
+        } else {
+            let x = width * dn * (s0 + s1 - p0 - p1) / ((s0 + s1) * (s1 - p1));
+            q2_over_d * x.ln_1p()
+        };
+        (term1, term2)
+    } else {
+        let term1 = (p1 * s1 - p0 * s0) / dn;
+        let term2 = if q == 0.0 {
+            0.0
+        } else {
+            q2_over_d * (((p1 + s1) / q).ln() + ((s0 - p0) / q).ln())
+        };
+        (term1, term2)
+    };
+    0.5 * (term1 + term2)
+}
+
+fn quadrature_stats(prisms: &[PrismIntegrals]) -> QuadratureStats {
+    let mut s = QuadratureStats::default();
+    for d in prisms
+        .iter()
+        .flat_map(|p| p.halves.iter().filter_map(|h| h.depth))
+    {
+        s.integrations += 1;
+        s.bisected += usize::from(d > 0);
+        s.max_depth = s.max_depth.max(d);
+    }
+    s
+}
+
+/// `m[k][i]`, `K x V` (SPEC §3.1): incident triangles in increasing order, each
+/// with its half interval after frame k, then the one before.
+fn mass(seq: &MeshSequence, big_h: &[f64], prisms: &[PrismIntegrals]) -> Vec<f64> {
+    let (v, nf, n_tris) = (seq.n_vertices(), seq.n_frames(), seq.n_triangles());
+    let conn = seq.connectivity();
+    let mut m = vec![0.0; nf * v];
+    m.par_chunks_mut(v).enumerate().for_each(|(k, mk)| {
+        for (i, mi) in mk.iter_mut().enumerate() {
+            let mut sum = 0.0;
+            for &f in conn.triangles_of_vertex(i) {
+                let f = f as usize;
+                if k + 1 < nf {
+                    let idx = k * n_tris + f;
+                    sum += big_h[idx] * prisms[idx].halves[0].area;
+                }
+                if k > 0 {
+                    let idx = (k - 1) * n_tris + f;
+                    sum += big_h[idx] * prisms[idx].halves[1].area;
+                }
+            }
+            *mi = sum / 3.0;
+        }
+    });
+    m
+}
+
+/// `w[k][e]`, `K x E` (SPEC §3.2): the edge's triangles in
+/// [`crate::connectivity::Connectivity::edge_triangles`] order, each with its
+/// half interval after frame k, then the one before.
+fn spatial_weights(
+    seq: &MeshSequence,
+    dual: SpatialDual,
+    big_h: &[f64],
+    prisms: &[PrismIntegrals],
+) -> Vec<f64> {
+    let (nf, n_tris) = (seq.n_frames(), seq.n_triangles());
+    let conn = seq.connectivity();
+    let (edges, edge_tris, tri_edges) =
+        (conn.edges(), conn.edge_triangles(), conn.triangle_edges());
+    let n_edges = edges.len();
+    let mut w = vec![0.0; nf * n_edges];
+    w.par_chunks_mut(n_edges).enumerate().for_each(|(k, wk)| {
+        for (e, we) in wk.iter_mut().enumerate() {
+            let mut sum = 0.0;
+            for &f in edge_tris[e]
+                .iter()
+                .filter(|&&f| f != crate::connectivity::NO_TRIANGLE)
+            {
+                let f = f as usize;
+                let c = tri_edges[f]
+                    .iter()
+                    .position(|&x| x as usize == e)
+                    .expect("edge belongs to its triangle");
+                if k + 1 < nf {
+                    let idx = k * n_tris + f;
+                    sum += big_h[idx] * prisms[idx].halves[0].spatial[c];
+                }
+                if k > 0 {
+                    let idx = (k - 1) * n_tris + f;
+                    sum += big_h[idx] * prisms[idx].halves[1].spatial[c];
+                }
+            }
+            *we = match dual {
+                SpatialDual::Cotangent => sum,
+                SpatialDual::Barycentric => {
+                    let p = seq.frame(k);
+                    let [i, j] = edges[e];
+                    let l = norm(sub(p[i as usize], p[j as usize]));
+                    if l > 0.0 { sum / l } else { 0.0 }
+                }
+            };
+        }
+    });
+    w
+}
+
+/// `dualT[k][i] = (1/3) sum_f A_f(1/2)`, `(K-1) x V` (SPEC §3.3).
+fn temporal_duals(seq: &MeshSequence, prisms: &[PrismIntegrals]) -> Vec<f64> {
+    let (v, n_tris) = (seq.n_vertices(), seq.n_triangles());
+    let conn = seq.connectivity();
+    let mut d = vec![0.0; (seq.n_frames() - 1) * v];
+    d.par_chunks_mut(v).enumerate().for_each(|(k, dk)| {
+        let pk = &prisms[k * n_tris..(k + 1) * n_tris];
+        for (i, di) in dk.iter_mut().enumerate() {
+            let sum: f64 = conn
+                .triangles_of_vertex(i)
+                .iter()
+                .map(|&f| pk[f as usize].mid_area)
+                .sum();
+            *di = sum / 3.0;
+        }
+    });
+    d
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Composite 16-node Gauss–Legendre on 4096 pieces, split at `lambda*`.
+    fn reference(a: Vec3, d: Vec3, l0: f64, l1: f64) -> f64 {
+        let f = |l: f64| [norm([a[0] + l * d[0], a[1] + l * d[1], a[2] + l * d[2]])];
+        let dd = dot(d, d);
+        let star = if dd > 0.0 { -dot(a, d) / dd } else { l0 };
+        let mut cuts = vec![l0];
+        if star > l0 && star < l1 {
+            cuts.push(star);
+        }
+        cuts.push(l1);
+        let mut s = 0.0;
+        for w in cuts.windows(2) {
+            let n = 4096;
+            for p in 0..n {
+                let x = w[0] + (w[1] - w[0]) * p as f64 / n as f64;
+                let y = w[0] + (w[1] - w[0]) * (p + 1) as f64 / n as f64;
+                s += quadrature::fixed(&f, x, y, 16)[0];
+            }
+        }
+        s
+    }
+
+    #[test]
+    fn closed_form_exact_cases() {
+        // d = 0: constant length.
+        let a = [0.3, -0.4, 1.2];
+        assert_eq!(
+            segment_length_integral(a, [0.0; 3], 0.5, 1.0),
+            0.5 * norm(a)
+        );
+        // c = 0, crossing the origin at lambda = 0.25: int_0^0.5 |lambda - 0.25| * 2.
+        let r = segment_length_integral([-0.5, 0.0, 0.0], [2.0, 0.0, 0.0], 0.0, 0.5);
+        assert!((r - 0.125).abs() < 1e-16, "{r}");
+        // c = 0, not crossing: linear length.
+        let r = segment_length_integral([1.0, 0.0, 0.0], [2.0, 0.0, 0.0], 0.0, 0.5);
+        assert!((r - 0.75).abs() < 1e-16, "{r}");
+    }
+
+    #[test]
+    fn closed_form_matches_fine_quadrature() {
+        let cases: [(Vec3, Vec3); 6] = [
+            ([1.0, 0.2, -0.3], [-0.5, 0.7, 0.1]),
+            ([1.0, 0.0, 0.0], [-2.0, 1e-7, 0.0]),
+            ([1.0, 0.0, 0.0], [1e-9, 2e-9, 0.0]),
+            ([0.1, 0.2, 0.3], [-0.4, -0.4, -0.6]),
+            ([1.0, 1.0, 0.0], [-1.0, -1.0, 1e-12]),
+            ([3.0, -1.0, 2.0], [0.01, 0.0, -0.02]),
+        ];
+        for (a, d) in cases {
+            for (l0, l1) in HALVES {
+                let (got, want) = (
+                    segment_length_integral(a, d, l0, l1),
+                    reference(a, d, l0, l1),
+                );
+                assert!(
+                    ((got - want) / want).abs() < 1e-13,
+                    "a={a:?} d={d:?}: {got} vs {want}"
+                );
+            }
+        }
+    }
+}
