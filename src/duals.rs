@@ -404,7 +404,8 @@ fn centroid_segment(q: &[Vec3; 3], c: usize) -> Vec3 {
 /// `S = |a + lambda d|`, on one side of `lambda* = -(a.d)/|d|^2`
 /// `u1 r1 - u0 r0` becomes `(u1-u0)(u1+u0)(u1^2+u0^2+c^2)/(u1 r1 + u0 r0)` and
 /// the `asinh` difference `ln((P1+S1)/(P0+S0))` via `ln_1p` of an exact-width
-/// quotient; across `lambda*` both parts are sums of like-signed terms. So it
+/// quotient; across `lambda*` both parts are sums of like-signed terms (the
+/// `asinh` ones evaluated as `asinh(P1/Q) + asinh(-P0/Q)`). So it
 /// stays accurate as `d -> 0` and `c -> 0`; `d = 0` and `c = 0` are exact cases.
 pub fn segment_length_integral(a: Vec3, d: Vec3, l0: f64, l1: f64) -> f64 {
     let width = l1 - l0;
@@ -433,10 +434,11 @@ pub fn segment_length_integral(a: Vec3, d: Vec3, l0: f64, l1: f64) -> f64 {
         (term1, term2)
     } else {
         let term1 = (p1 * s1 - p0 * s0) / dn;
-        let term2 = if q == 0.0 {
+        // asinh(P1/Q) + asinh(-P0/Q): like-signed, accurate for |P| << Q (tiny d).
+        let term2 = if q * q == 0.0 {
             0.0
         } else {
-            q2_over_d * (((p1 + s1) / q).ln() + ((s0 - p0) / q).ln())
+            q2_over_d * ((p1 / q).asinh() + (-p0 / q).asinh())
         };
         (term1, term2)
     };
@@ -595,13 +597,16 @@ mod tests {
 
     #[test]
     fn closed_form_matches_fine_quadrature() {
-        let cases: [(Vec3, Vec3); 6] = [
+        let cases: [(Vec3, Vec3); 8] = [
             ([1.0, 0.2, -0.3], [-0.5, 0.7, 0.1]),
             ([1.0, 0.0, 0.0], [-2.0, 1e-7, 0.0]),
             ([1.0, 0.0, 0.0], [1e-9, 2e-9, 0.0]),
             ([0.1, 0.2, 0.3], [-0.4, -0.4, -0.6]),
             ([1.0, 1.0, 0.0], [-1.0, -1.0, 1e-12]),
             ([3.0, -1.0, 2.0], [0.01, 0.0, -0.02]),
+            // Tiny d crossing lambda* = 0.2 (a cap vertex of the bar barely moving).
+            ([1e-17, 0.0, 0.0577], [-1e-17, -2e-17, 0.0]),
+            ([0.0, 0.0, 1.0], [1e-3, -1e-3, 1e-12]),
         ];
         for (a, d) in cases {
             for (l0, l1) in HALVES {
