@@ -59,13 +59,12 @@ fn check_structure(lap: &Laplacian, name: &str) {
     let mut y = vec![0.0; n];
     w.mul_dense(&ones, &mut y, 1).unwrap();
     let p = w.pattern();
-    for r in 0..n {
+    for (r, yr) in y.iter().enumerate() {
         let row = &w.values()[p.indptr()[r]..p.indptr()[r + 1]];
         let abs: f64 = row.iter().map(|x| x.abs()).sum();
         assert!(
-            y[r].abs() <= 4.0 * f64::EPSILON * abs,
-            "{name}: (W1)[{r}] = {:e} of {abs:e}",
-            y[r]
+            yr.abs() <= 4.0 * f64::EPSILON * abs,
+            "{name}: (W1)[{r}] = {yr:e} of {abs:e}"
         );
     }
     // m > 0, diagonal of W <= 0; the off-diagonal entries are the weights.
