@@ -14,6 +14,7 @@
 
 pub mod connectivity;
 pub mod error;
+pub mod factor;
 pub mod ffi;
 pub mod geometry;
 pub mod io;
