@@ -15,6 +15,7 @@
 pub mod connectivity;
 pub mod duals;
 pub mod error;
+pub mod factor;
 pub mod ffi;
 pub mod geometry;
 pub mod io;
