@@ -39,6 +39,66 @@
 #define MESHSEQ_ABI_VERSION 1
 
 /**
+ * METIS nested dissection of the system's graph (default).
+ */
+#define MESHSEQ_ORDERING_METIS 0
+
+/**
+ * METIS nested dissection of one frame's mesh graph, each vertex's K copies consecutive.
+ */
+#define MESHSEQ_ORDERING_METIS_FRAME_GRAPH 1
+
+/**
+ * Approximate minimum degree.
+ */
+#define MESHSEQ_ORDERING_AMD 2
+
+/**
+ * Spatial weights from the circumcentric dual: cot/2 integrated over time (default).
+ */
+#define MESHSEQ_SPATIAL_DUAL_COTANGENT 0
+
+/**
+ * Spatial weights from the paper's centroid (barycentric) dual; all positive.
+ */
+#define MESHSEQ_SPATIAL_DUAL_BARYCENTRIC 1
+
+/**
+ * Adaptive Gauss–Legendre time quadrature (default; tolerance in `quadrature_tolerance`).
+ */
+#define MESHSEQ_QUADRATURE_ADAPTIVE 0
+
+/**
+ * Fixed Gauss–Legendre with `quadrature_nodes` (1..16) nodes per half interval; approximate.
+ */
+#define MESHSEQ_QUADRATURE_FIXED 1
+
+/**
+ * The stiffness W (symmetric, negative semi-definite; libigl's cotmatrix sign).
+ */
+#define MESHSEQ_MATRIX_STIFFNESS 0
+
+/**
+ * The symmetric Laplacian L = M^-1/2 W M^-1/2.
+ */
+#define MESHSEQ_MATRIX_SYMMETRIC 1
+
+/**
+ * The unsymmetrised Laplacian Delta_u = M^-1 W.
+ */
+#define MESHSEQ_MATRIX_UNSYMMETRIC 2
+
+/**
+ * Compressed sparse rows.
+ */
+#define MESHSEQ_FORMAT_CSR 0
+
+/**
+ * Compressed sparse columns.
+ */
+#define MESHSEQ_FORMAT_CSC 1
+
+/**
  * Zero-area and collapsing triangles are an error (default).
  */
 #define MESHSEQ_DEGENERATE_FAIL 0
@@ -48,6 +108,17 @@
  * the affected frame or interval.
  */
 #define MESHSEQ_DEGENERATE_SKIP 1
+
+/**
+ * A numeric Cholesky factorisation (opaque, immutable; solves may run
+ * concurrently from any number of threads).
+ */
+typedef struct meshseq_factor meshseq_factor;
+
+/**
+ * The 3D+t Laplace operator of a sequence (opaque, immutable, thread-safe for `const` calls).
+ */
+typedef struct meshseq_laplacian meshseq_laplacian;
 
 /**
  * A validated, immutable mesh sequence (opaque). Thread-safe for `const` calls.
@@ -60,6 +131,134 @@ typedef struct meshseq_sequence meshseq_sequence;
  * meshseq_last_error_message().
  */
 typedef int32_t meshseq_status;
+
+/**
+ * Options of meshseq_factor_new(). Initialise with meshseq_factor_options_default().
+ */
+typedef struct meshseq_factor_options {
+    /**
+     * `sizeof(meshseq_factor_options)`, set by meshseq_factor_options_default().
+     */
+    size_t struct_size;
+    /**
+     * MESHSEQ_ORDERING_METIS (default), MESHSEQ_ORDERING_METIS_FRAME_GRAPH or MESHSEQ_ORDERING_AMD.
+     */
+    uint32_t ordering;
+    /**
+     * 1: supernodal LL^T (default), 0: simplicial.
+     */
+    uint32_t supernodal;
+    /**
+     * 1: parallel dense kernels, 0: sequential (the default is what measured faster).
+     */
+    uint32_t parallel;
+} meshseq_factor_options;
+
+/**
+ * The system to factorise: A = alpha M - W + diag(d), over all unknowns of
+ * the Laplacian (n = V*K, global index k*V+i) or a subset of them. Every
+ * pointer is borrowed for the call only. Initialise with meshseq_system_default().
+ */
+typedef struct meshseq_system {
+    /**
+     * `sizeof(meshseq_system)`, set by meshseq_system_default().
+     */
+    size_t struct_size;
+    /**
+     * alpha >= 0, finite (default 0).
+     */
+    double alpha;
+    /**
+     * d in full: #n doubles >= 0, or NULL.
+     */
+    const double *diagonal;
+    /**
+     * d as (index, weight) pairs added to `diagonal`: #n_diagonal_entries global indices, or NULL.
+     */
+    const uint32_t *diagonal_indices;
+    /**
+     * #n_diagonal_entries weights >= 0, or NULL.
+     */
+    const double *diagonal_weights;
+    /**
+     * Number of (index, weight) pairs.
+     */
+    size_t n_diagonal_entries;
+    /**
+     * The unknowns to solve for, #n_free strictly increasing global indices, or NULL for all.
+     * The others are held at values given at solve time (meshseq_factor_held_rhs()).
+     */
+    const uint32_t *free;
+    /**
+     * Number of free unknowns (ignored when `free` is NULL).
+     */
+    size_t n_free;
+} meshseq_system;
+
+/**
+ * Options of meshseq_laplacian_new(). Initialise with
+ * meshseq_laplacian_options_default(), then change fields.
+ */
+typedef struct meshseq_laplacian_options {
+    /**
+     * `sizeof(meshseq_laplacian_options)`, set by meshseq_laplacian_options_default().
+     */
+    size_t struct_size;
+    /**
+     * Time scale of the metric diag(beta, 1, 1, 1); finite and > 0 (default 1).
+     */
+    double beta;
+    /**
+     * MESHSEQ_SPATIAL_DUAL_COTANGENT (default) or MESHSEQ_SPATIAL_DUAL_BARYCENTRIC.
+     */
+    uint32_t spatial_dual;
+    /**
+     * MESHSEQ_QUADRATURE_ADAPTIVE (default) or MESHSEQ_QUADRATURE_FIXED.
+     */
+    uint32_t quadrature;
+    /**
+     * Relative tolerance of the adaptive quadrature (default 1e-10).
+     */
+    double quadrature_tolerance;
+    /**
+     * Nodes per half interval of the fixed quadrature, 1..16 (default 4).
+     */
+    uint32_t quadrature_nodes;
+    /**
+     * MESHSEQ_DEGENERATE_FAIL (default): a degenerate triangle accepted by the
+     * sequence, or a non-converging integral, is an error; MESHSEQ_DEGENERATE_SKIP:
+     * it gets zero weight.
+     */
+    uint32_t degenerate_policy;
+} meshseq_laplacian_options;
+
+/**
+ * A read-only view of a sparse matrix owned by a handle: CSR (row `i` holds
+ * columns `indices[indptr[i]..indptr[i+1]]`, sorted) or CSC (the same with
+ * rows and columns exchanged). Valid until the handle is freed.
+ */
+typedef struct meshseq_sparse_view {
+    /**
+     * Number of rows (= columns).
+     */
+    size_t n;
+    /**
+     * Number of stored entries (explicit zeros included).
+     */
+    size_t nnz;
+    /**
+     * #n+1 offsets.
+     */
+    const size_t *indptr;
+    /**
+     * #nnz row or column indices (uint32_t).
+     */
+    const uint32_t *indices;
+    /**
+     * #nnz values.
+     */
+    const double *values;
+} meshseq_sparse_view;
 
 /**
  * Options of meshseq_sequence_new_f64() and friends. Initialise with
@@ -268,6 +467,255 @@ meshseq_status meshseq_set_num_threads(size_t n);
  * @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
  */
 meshseq_status meshseq_get_num_threads(size_t *out);
+
+/**
+ * Fills `opts` with the defaults. @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_factor_options_default(struct meshseq_factor_options *opts);
+
+/**
+ * Fills `system` with the defaults (alpha 0, no d, all unknowns free).
+ * @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_system_default(struct meshseq_system *system);
+
+/**
+ * Factorises A = alpha M - W + diag(d) of a Laplacian (restricted to the free
+ * unknowns when `system->free` is set): ordering, symbolic analysis and
+ * numeric factorisation.
+ *
+ * @param laplacian The Laplacian (borrowed for the call; the factor keeps what it needs).
+ * @param system    The system (required); its arrays are borrowed for the call.
+ * @param opts      Options, or NULL for the defaults.
+ * @param out       Out: the new factor (release with meshseq_factor_free()). Written only on success.
+ * @return MESHSEQ_OK; MESHSEQ_ERR_NOT_POSITIVE_DEFINITE (the message names the failing unknown as
+ *         frame and vertex); MESHSEQ_ERR_INVALID_ARGUMENT (alpha or d negative or not finite,
+ *         free list not increasing or out of range, option values); MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_factor_new(const struct meshseq_laplacian *laplacian,
+                                  const struct meshseq_system *system,
+                                  const struct meshseq_factor_options *opts,
+                                  struct meshseq_factor **out);
+
+/**
+ * A new factorisation of the same pattern with another alpha and d: the
+ * ordering and symbolic analysis are shared, only the numeric part is redone.
+ *
+ * @param factor   The factor to start from (borrowed; unchanged).
+ * @param alpha    alpha >= 0, finite.
+ * @param diagonal d in full (#n_total doubles >= 0), or NULL for d = 0.
+ * @param out      Out: the new factor (release with meshseq_factor_free()). Written only on success.
+ * @return As meshseq_factor_new().
+ */
+meshseq_status meshseq_factor_refactor(const struct meshseq_factor *factor,
+                                       double alpha,
+                                       const double *diagonal,
+                                       struct meshseq_factor **out);
+
+/**
+ * Releases a factor. NULL is a no-op.
+ */
+void meshseq_factor_free(struct meshseq_factor *factor);
+
+/**
+ * Dimensions. Any out-pointer may be NULL.
+ *
+ * @param n_free  Out: the number of free unknowns n (the size of solves).
+ * @param n_total Out: V*K, all unknowns of the Laplacian.
+ * @param fill    Out: nnz of the Cholesky factor L (diagonal included).
+ * @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_factor_dims(const struct meshseq_factor *factor,
+                                   size_t *n_free,
+                                   size_t *n_total,
+                                   size_t *fill);
+
+/**
+ * Solves A x = b for `nrhs` columns.
+ *
+ * @param rhs  #n*nrhs doubles, column-major (n = free unknowns, in increasing global order).
+ * @param out  Out: #n*nrhs doubles, column-major; may not overlap `rhs`.
+ * @param nrhs Number of columns (>= 1).
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (nrhs = 0, overlap), MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_factor_solve_into(const struct meshseq_factor *factor,
+                                         const double *rhs,
+                                         double *out,
+                                         size_t nrhs);
+
+/**
+ * Moves the coupling of held unknowns to a right-hand side:
+ * rhs_free += W[free, held] x_held (what a restricted solve needs).
+ *
+ * @param x_full   #n_total*nrhs doubles, column-major; only the held rows are read.
+ * @param rhs_free In/out: #n*nrhs doubles, column-major; updated only on success.
+ * @param nrhs     Number of columns (>= 1).
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_factor_held_rhs(const struct meshseq_factor *factor,
+                                       const double *x_full,
+                                       double *rhs_free,
+                                       size_t nrhs);
+
+/**
+ * Fills `opts` with the defaults (and sets `opts->struct_size`).
+ *
+ * @param opts Out: the options to initialise. Must not be NULL.
+ * @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_laplacian_options_default(struct meshseq_laplacian_options *opts);
+
+/**
+ * Builds the 3D+t operator of a sequence: temporal lengths, dual measures,
+ * the stiffness W, mass M, L and Delta_u (frame-major, #V*K unknowns).
+ *
+ * @param sequence The sequence (borrowed for the call; the Laplacian keeps
+ *                 what it needs, so the sequence may be freed first).
+ * @param opts     Options, or NULL for the defaults.
+ * @param out      Out: the new Laplacian (release with meshseq_laplacian_free()). Written only on success.
+ * @return MESHSEQ_OK; MESHSEQ_ERR_INVALID_ARGUMENT (beta not finite and > 0, bad option value,
+ *         tolerance, node count; the message names it); MESHSEQ_ERR_ZERO_AREA_TRIANGLE or
+ *         MESHSEQ_ERR_COLLAPSING_TRIANGLE (a degenerate triangle the sequence accepted under skip,
+ *         with the fail policy here); MESHSEQ_ERR_QUADRATURE_NOT_CONVERGED (triangle and interval
+ *         named); MESHSEQ_ERR_NULL_ARGUMENT; MESHSEQ_ERR_POISONED; MESHSEQ_ERR_OUT_OF_MEMORY.
+ */
+meshseq_status meshseq_laplacian_new(const struct meshseq_sequence *sequence,
+                                     const struct meshseq_laplacian_options *opts,
+                                     struct meshseq_laplacian **out);
+
+/**
+ * Releases a Laplacian. NULL is a no-op. Factorisations and sessions built
+ * from it stay valid.
+ */
+void meshseq_laplacian_free(struct meshseq_laplacian *laplacian);
+
+/**
+ * Dimensions. Any out-pointer may be NULL.
+ *
+ * @param laplacian The Laplacian (borrowed).
+ * @param n         Out: V*K, the number of rows (= columns) of W, L and Delta_u.
+ * @param nnz       Out: stored entries of each of them, VK + 2EK + 2V(K-1) (explicit zeros kept).
+ * @param block_nnz Out: stored entries of one spatial block L^(k), V + 2E.
+ * @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT or MESHSEQ_ERR_POISONED.
+ */
+meshseq_status meshseq_laplacian_dims(const struct meshseq_laplacian *laplacian,
+                                      size_t *n,
+                                      size_t *nnz,
+                                      size_t *block_nnz);
+
+/**
+ * Copies W, L or Delta_u in CSR or CSC form into caller buffers. Query the
+ * sizes with meshseq_laplacian_dims(): #n+1 offsets, #nnz indices and values.
+ *
+ * @param laplacian The Laplacian (borrowed).
+ * @param matrix    MESHSEQ_MATRIX_STIFFNESS, _SYMMETRIC or _UNSYMMETRIC.
+ * @param format    MESHSEQ_FORMAT_CSR or MESHSEQ_FORMAT_CSC.
+ * @param indptr    Out: #n+1 offsets (size_t); capacity in `indptr_capacity`.
+ * @param indices   Out: #nnz indices (uint32_t, global k*V+i); capacity in `indices_capacity`.
+ * @param values    Out: #nnz values; capacity in `values_capacity`.
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (matrix or format), MESHSEQ_ERR_BUFFER_TOO_SMALL
+ *         or MESHSEQ_ERR_NULL_ARGUMENT; on failure nothing is written.
+ */
+meshseq_status meshseq_laplacian_export(const struct meshseq_laplacian *laplacian,
+                                        uint32_t matrix,
+                                        uint32_t format,
+                                        size_t *indptr,
+                                        size_t indptr_capacity,
+                                        uint32_t *indices,
+                                        size_t indices_capacity,
+                                        double *values,
+                                        size_t values_capacity);
+
+/**
+ * A borrowed, read-only view of W, L or Delta_u in CSR or CSC form, valid
+ * until the Laplacian is freed (no copy).
+ *
+ * @param laplacian The Laplacian (borrowed; must outlive every use of the view).
+ * @param matrix    MESHSEQ_MATRIX_STIFFNESS, _SYMMETRIC or _UNSYMMETRIC.
+ * @param format    MESHSEQ_FORMAT_CSR or MESHSEQ_FORMAT_CSC.
+ * @param out       Out: the view.
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_laplacian_view(const struct meshseq_laplacian *laplacian,
+                                      uint32_t matrix,
+                                      uint32_t format,
+                                      struct meshseq_sparse_view *out);
+
+/**
+ * Copies the mass (vertex dual measures) m, #V*K doubles, frame-major.
+ *
+ * @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_laplacian_mass(const struct meshseq_laplacian *laplacian,
+                                      double *out,
+                                      size_t capacity);
+
+/**
+ * Copies the spatial edge weights w, #K*E doubles, frame-major; edges in the
+ * order of meshseq_sequence_edges().
+ *
+ * @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_laplacian_spatial_weights(const struct meshseq_laplacian *laplacian,
+                                                 double *out,
+                                                 size_t capacity);
+
+/**
+ * Copies the temporal edge weights wt, #(K-1)*V doubles: entry k*V+i couples
+ * vertex i of frames k and k+1.
+ *
+ * @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_laplacian_temporal_weights(const struct meshseq_laplacian *laplacian,
+                                                  double *out,
+                                                  size_t capacity);
+
+/**
+ * Copies the spatial block L^(k) (the V x V diagonal block of L at frame k)
+ * in CSR form: #V+1 offsets, #block_nnz (see meshseq_laplacian_dims())
+ * local vertex indices and values.
+ *
+ * @param frame Frame k < K.
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (frame), MESHSEQ_ERR_BUFFER_TOO_SMALL or
+ *         MESHSEQ_ERR_NULL_ARGUMENT; on failure nothing is written.
+ */
+meshseq_status meshseq_laplacian_spatial_block(const struct meshseq_laplacian *laplacian,
+                                               size_t frame,
+                                               size_t *indptr,
+                                               size_t indptr_capacity,
+                                               uint32_t *indices,
+                                               size_t indices_capacity,
+                                               double *values,
+                                               size_t values_capacity);
+
+/**
+ * Copies the temporal block D^(k): the diagonal of L coupling frames k and
+ * k+1, D[k][i] = wt[k][i] / sqrt(m[k][i] m[k+1][i]), #V doubles.
+ *
+ * @param interval k < K-1.
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (interval), MESHSEQ_ERR_BUFFER_TOO_SMALL or
+ *         MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_laplacian_temporal_block(const struct meshseq_laplacian *laplacian,
+                                                size_t interval,
+                                                double *out,
+                                                size_t capacity);
+
+/**
+ * y = A x for `nrhs` columns, A one of W, L, Delta_u.
+ *
+ * @param matrix MESHSEQ_MATRIX_STIFFNESS, _SYMMETRIC or _UNSYMMETRIC.
+ * @param x      #n*nrhs doubles, column-major (n = V*K). Borrowed for the call.
+ * @param y      Out: #n*nrhs doubles, column-major; must not overlap `x`.
+ * @param nrhs   Number of columns (>= 1).
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (matrix, nrhs = 0, overlapping buffers),
+ *         MESHSEQ_ERR_SIZE_OVERFLOW or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_laplacian_apply(const struct meshseq_laplacian *laplacian,
+                                       uint32_t matrix,
+                                       const double *x,
+                                       double *y,
+                                       size_t nrhs);
 
 /**
  * Fills `opts` with the defaults (and sets `opts->struct_size`).

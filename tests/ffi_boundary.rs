@@ -86,7 +86,7 @@ fn valid_sequence_round_trips() {
 fn errors_leave_outputs_untouched_and_name_the_culprit() {
     let (_, mut pos) = tetra();
     pos[3 * 6 + 1] = f64::NAN; // frame 1, vertex 2, y
-    let sentinel = 0x1 as *mut meshseq_sequence;
+    let sentinel = std::ptr::dangling_mut::<meshseq_sequence>();
     let (tris, _) = tetra();
     let mut out = sentinel;
     let s = meshseq_sequence_new_f64(

@@ -7,6 +7,8 @@
 #![allow(non_camel_case_types)]
 
 mod boundary;
+pub mod factor;
+pub mod laplacian;
 mod last_error;
 mod raw;
 pub mod sequence;

@@ -116,3 +116,21 @@ pub(crate) fn free<T>(ptr: *mut T) {
         drop(unsafe { Box::from_raw(ptr) });
     }
 }
+
+/// Refuses an input array `a` (`a_len` doubles) and an output array `b`
+/// (`b_len` doubles) that overlap: a Rust `&[f64]` and `&mut [f64]` to the
+/// same memory are not allowed.
+pub(crate) fn check_disjoint(
+    (a, a_len, a_name): (*const f64, usize, &str),
+    (b, b_len, b_name): (*const f64, usize, &str),
+) -> Result<()> {
+    let (a0, b0) = (a as usize, b as usize);
+    let a1 = a0.saturating_add(a_len.saturating_mul(size_of::<f64>()));
+    let b1 = b0.saturating_add(b_len.saturating_mul(size_of::<f64>()));
+    if a_len > 0 && b_len > 0 && a0 < b1 && b0 < a1 {
+        return Err(Error::invalid_argument(format!(
+            "`{a_name}` and `{b_name}` overlap"
+        )));
+    }
+    Ok(())
+}

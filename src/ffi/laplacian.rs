@@ -1,0 +1,498 @@
+//! `meshseq_laplacian`: the 3D+t operator built from a sequence (SPEC §2–4).
+
+use std::sync::{Arc, OnceLock};
+
+use super::boundary::{Handle, Opaque, call, call_on, null};
+use super::raw;
+use super::sequence::{MESHSEQ_DEGENERATE_FAIL, MESHSEQ_DEGENERATE_SKIP, meshseq_sequence};
+use super::status::meshseq_status;
+use crate::duals::SpatialDual;
+use crate::error::{Error, Result};
+use crate::operator::{Laplacian, LaplacianOptions};
+use crate::quadrature::{DEFAULT_TOLERANCE, Quadrature};
+use crate::sequence::DegeneratePolicy;
+use crate::sparse::CsrMatrix;
+
+/// Spatial weights from the circumcentric dual: cot/2 integrated over time (default).
+pub const MESHSEQ_SPATIAL_DUAL_COTANGENT: u32 = 0;
+/// Spatial weights from the paper's centroid (barycentric) dual; all positive.
+pub const MESHSEQ_SPATIAL_DUAL_BARYCENTRIC: u32 = 1;
+
+/// Adaptive Gauss–Legendre time quadrature (default; tolerance in `quadrature_tolerance`).
+pub const MESHSEQ_QUADRATURE_ADAPTIVE: u32 = 0;
+/// Fixed Gauss–Legendre with `quadrature_nodes` (1..16) nodes per half interval; approximate.
+pub const MESHSEQ_QUADRATURE_FIXED: u32 = 1;
+
+/// The stiffness W (symmetric, negative semi-definite; libigl's cotmatrix sign).
+pub const MESHSEQ_MATRIX_STIFFNESS: u32 = 0;
+/// The symmetric Laplacian L = M^-1/2 W M^-1/2.
+pub const MESHSEQ_MATRIX_SYMMETRIC: u32 = 1;
+/// The unsymmetrised Laplacian Delta_u = M^-1 W.
+pub const MESHSEQ_MATRIX_UNSYMMETRIC: u32 = 2;
+
+/// Compressed sparse rows.
+pub const MESHSEQ_FORMAT_CSR: u32 = 0;
+/// Compressed sparse columns.
+pub const MESHSEQ_FORMAT_CSC: u32 = 1;
+
+/// Options of meshseq_laplacian_new(). Initialise with
+/// meshseq_laplacian_options_default(), then change fields.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct meshseq_laplacian_options {
+    /// `sizeof(meshseq_laplacian_options)`, set by meshseq_laplacian_options_default().
+    pub struct_size: usize,
+    /// Time scale of the metric diag(beta, 1, 1, 1); finite and > 0 (default 1).
+    pub beta: f64,
+    /// MESHSEQ_SPATIAL_DUAL_COTANGENT (default) or MESHSEQ_SPATIAL_DUAL_BARYCENTRIC.
+    pub spatial_dual: u32,
+    /// MESHSEQ_QUADRATURE_ADAPTIVE (default) or MESHSEQ_QUADRATURE_FIXED.
+    pub quadrature: u32,
+    /// Relative tolerance of the adaptive quadrature (default 1e-10).
+    pub quadrature_tolerance: f64,
+    /// Nodes per half interval of the fixed quadrature, 1..16 (default 4).
+    pub quadrature_nodes: u32,
+    /// MESHSEQ_DEGENERATE_FAIL (default): a degenerate triangle accepted by the
+    /// sequence, or a non-converging integral, is an error; MESHSEQ_DEGENERATE_SKIP:
+    /// it gets zero weight.
+    pub degenerate_policy: u32,
+}
+
+impl Default for meshseq_laplacian_options {
+    fn default() -> Self {
+        meshseq_laplacian_options {
+            struct_size: std::mem::size_of::<Self>(),
+            beta: 1.0,
+            spatial_dual: MESHSEQ_SPATIAL_DUAL_COTANGENT,
+            quadrature: MESHSEQ_QUADRATURE_ADAPTIVE,
+            quadrature_tolerance: DEFAULT_TOLERANCE,
+            quadrature_nodes: 4,
+            degenerate_policy: MESHSEQ_DEGENERATE_FAIL,
+        }
+    }
+}
+
+impl meshseq_laplacian_options {
+    fn to_rust(self) -> Result<LaplacianOptions> {
+        let spatial_dual = match self.spatial_dual {
+            MESHSEQ_SPATIAL_DUAL_COTANGENT => SpatialDual::Cotangent,
+            MESHSEQ_SPATIAL_DUAL_BARYCENTRIC => SpatialDual::Barycentric,
+            other => return Err(bad_enum("spatial_dual", other, "MESHSEQ_SPATIAL_DUAL_*")),
+        };
+        let quadrature = match self.quadrature {
+            MESHSEQ_QUADRATURE_ADAPTIVE => Quadrature::Adaptive {
+                tol: self.quadrature_tolerance,
+            },
+            MESHSEQ_QUADRATURE_FIXED => Quadrature::Fixed {
+                nodes: self.quadrature_nodes as usize,
+            },
+            other => return Err(bad_enum("quadrature", other, "MESHSEQ_QUADRATURE_*")),
+        };
+        let degenerate = match self.degenerate_policy {
+            MESHSEQ_DEGENERATE_FAIL => DegeneratePolicy::Fail,
+            MESHSEQ_DEGENERATE_SKIP => DegeneratePolicy::Skip,
+            other => return Err(bad_enum("degenerate_policy", other, "MESHSEQ_DEGENERATE_*")),
+        };
+        let opts = LaplacianOptions {
+            beta: self.beta,
+            spatial_dual,
+            quadrature,
+            degenerate,
+        };
+        opts.validate()?;
+        Ok(opts)
+    }
+}
+
+fn bad_enum(field: &str, value: u32, family: &str) -> Error {
+    Error::invalid_argument(format!("options.{field} is {value}, not one of {family}"))
+}
+
+/// A read-only view of a sparse matrix owned by a handle: CSR (row `i` holds
+/// columns `indices[indptr[i]..indptr[i+1]]`, sorted) or CSC (the same with
+/// rows and columns exchanged). Valid until the handle is freed.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct meshseq_sparse_view {
+    /// Number of rows (= columns).
+    pub n: usize,
+    /// Number of stored entries (explicit zeros included).
+    pub nnz: usize,
+    /// #n+1 offsets.
+    pub indptr: *const usize,
+    /// #nnz row or column indices (uint32_t).
+    pub indices: *const u32,
+    /// #nnz values.
+    pub values: *const f64,
+}
+
+/// The operator and the transposes that views hand out.
+pub(crate) struct LaplacianState {
+    pub(crate) laplacian: Arc<Laplacian>,
+    unsymmetric_csc: OnceLock<CsrMatrix>,
+}
+
+impl LaplacianState {
+    fn matrix(&self, matrix: u32, format: u32) -> Result<&CsrMatrix> {
+        let csr = match matrix {
+            MESHSEQ_MATRIX_STIFFNESS => self.laplacian.stiffness(),
+            MESHSEQ_MATRIX_SYMMETRIC => self.laplacian.symmetric(),
+            MESHSEQ_MATRIX_UNSYMMETRIC => self.laplacian.unsymmetric(),
+            other => {
+                return Err(Error::invalid_argument(format!(
+                    "matrix is {other}, not one of MESHSEQ_MATRIX_*"
+                )));
+            }
+        };
+        match format {
+            MESHSEQ_FORMAT_CSR => Ok(csr),
+            // W and L are symmetric: their CSR arrays are their CSC arrays.
+            MESHSEQ_FORMAT_CSC if matrix != MESHSEQ_MATRIX_UNSYMMETRIC => Ok(csr),
+            MESHSEQ_FORMAT_CSC => Ok(self.unsymmetric_csc.get_or_init(|| csr.transpose(true))),
+            other => Err(Error::invalid_argument(format!(
+                "format is {other}, not one of MESHSEQ_FORMAT_*"
+            ))),
+        }
+    }
+}
+
+/// The 3D+t Laplace operator of a sequence (opaque, immutable, thread-safe for `const` calls).
+pub struct meshseq_laplacian {
+    inner: Handle<LaplacianState>,
+}
+
+impl Opaque for meshseq_laplacian {
+    type Inner = LaplacianState;
+    const NAME: &'static str = "laplacian";
+    fn handle(&self) -> &Handle<LaplacianState> {
+        &self.inner
+    }
+}
+
+/// Fills `opts` with the defaults (and sets `opts->struct_size`).
+///
+/// @param opts Out: the options to initialise. Must not be NULL.
+/// @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_laplacian_options_default(
+    opts: *mut meshseq_laplacian_options,
+) -> meshseq_status {
+    call("meshseq_laplacian_options_default", || {
+        raw::write(opts, meshseq_laplacian_options::default(), "opts")
+    })
+}
+
+/// Builds the 3D+t operator of a sequence: temporal lengths, dual measures,
+/// the stiffness W, mass M, L and Delta_u (frame-major, #V*K unknowns).
+///
+/// @param sequence The sequence (borrowed for the call; the Laplacian keeps
+///                 what it needs, so the sequence may be freed first).
+/// @param opts     Options, or NULL for the defaults.
+/// @param out      Out: the new Laplacian (release with meshseq_laplacian_free()). Written only on success.
+/// @return MESHSEQ_OK; MESHSEQ_ERR_INVALID_ARGUMENT (beta not finite and > 0, bad option value,
+///         tolerance, node count; the message names it); MESHSEQ_ERR_ZERO_AREA_TRIANGLE or
+///         MESHSEQ_ERR_COLLAPSING_TRIANGLE (a degenerate triangle the sequence accepted under skip,
+///         with the fail policy here); MESHSEQ_ERR_QUADRATURE_NOT_CONVERGED (triangle and interval
+///         named); MESHSEQ_ERR_NULL_ARGUMENT; MESHSEQ_ERR_POISONED; MESHSEQ_ERR_OUT_OF_MEMORY.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_laplacian_new(
+    sequence: *const meshseq_sequence,
+    opts: *const meshseq_laplacian_options,
+    out: *mut *mut meshseq_laplacian,
+) -> meshseq_status {
+    call_on("meshseq_laplacian_new", sequence, |seq| {
+        if out.is_null() {
+            return Err(null("out"));
+        }
+        let options =
+            raw::options(opts, meshseq_laplacian_options::default(), "opts")?.to_rust()?;
+        let seq = seq.clone();
+        let laplacian = super::threads::install(move || Laplacian::new(seq, &options))?;
+        let state = LaplacianState {
+            laplacian: Arc::new(laplacian),
+            unsymmetric_csc: OnceLock::new(),
+        };
+        let boxed = Box::into_raw(Box::new(meshseq_laplacian {
+            inner: Handle::new(state),
+        }));
+        raw::write(out, boxed, "out")
+    })
+}
+
+/// Releases a Laplacian. NULL is a no-op. Factorisations and sessions built
+/// from it stay valid.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_laplacian_free(laplacian: *mut meshseq_laplacian) {
+    let _ = call("meshseq_laplacian_free", || {
+        raw::free(laplacian);
+        Ok(())
+    });
+}
+
+/// Dimensions. Any out-pointer may be NULL.
+///
+/// @param laplacian The Laplacian (borrowed).
+/// @param n         Out: V*K, the number of rows (= columns) of W, L and Delta_u.
+/// @param nnz       Out: stored entries of each of them, VK + 2EK + 2V(K-1) (explicit zeros kept).
+/// @param block_nnz Out: stored entries of one spatial block L^(k), V + 2E.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT or MESHSEQ_ERR_POISONED.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_laplacian_dims(
+    laplacian: *const meshseq_laplacian,
+    n: *mut usize,
+    nnz: *mut usize,
+    block_nnz: *mut usize,
+) -> meshseq_status {
+    call_on("meshseq_laplacian_dims", laplacian, |s| {
+        let l = &s.laplacian;
+        raw::write_optional(n, l.n());
+        raw::write_optional(nnz, l.stiffness().nnz());
+        let seq = l.sequence();
+        raw::write_optional(
+            block_nnz,
+            seq.n_vertices() + 2 * seq.connectivity().n_edges(),
+        );
+        Ok(())
+    })
+}
+
+fn export_into(
+    m: &CsrMatrix,
+    indptr: *mut usize,
+    indptr_capacity: usize,
+    indices: *mut u32,
+    indices_capacity: usize,
+    values: *mut f64,
+    values_capacity: usize,
+) -> Result<()> {
+    // Check every buffer before writing any, so a failure writes nothing.
+    for (name, cap, need) in [
+        ("indptr", indptr_capacity, m.n() + 1),
+        ("indices", indices_capacity, m.nnz()),
+        ("values", values_capacity, m.nnz()),
+    ] {
+        if cap < need {
+            return Err(Error::new(
+                crate::ErrorKind::BufferTooSmall,
+                format!("`{name}` holds {cap} elements, {need} are needed"),
+            ));
+        }
+    }
+    for (name, ptr) in [
+        ("indptr", indptr.is_null()),
+        ("indices", indices.is_null()),
+        ("values", values.is_null()),
+    ] {
+        if ptr {
+            return Err(null(name));
+        }
+    }
+    raw::copy_out(m.pattern().indptr(), indptr, indptr_capacity, "indptr")?;
+    raw::copy_out(m.pattern().indices(), indices, indices_capacity, "indices")?;
+    raw::copy_out(m.values(), values, values_capacity, "values")
+}
+
+/// Copies W, L or Delta_u in CSR or CSC form into caller buffers. Query the
+/// sizes with meshseq_laplacian_dims(): #n+1 offsets, #nnz indices and values.
+///
+/// @param laplacian The Laplacian (borrowed).
+/// @param matrix    MESHSEQ_MATRIX_STIFFNESS, _SYMMETRIC or _UNSYMMETRIC.
+/// @param format    MESHSEQ_FORMAT_CSR or MESHSEQ_FORMAT_CSC.
+/// @param indptr    Out: #n+1 offsets (size_t); capacity in `indptr_capacity`.
+/// @param indices   Out: #nnz indices (uint32_t, global k*V+i); capacity in `indices_capacity`.
+/// @param values    Out: #nnz values; capacity in `values_capacity`.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (matrix or format), MESHSEQ_ERR_BUFFER_TOO_SMALL
+///         or MESHSEQ_ERR_NULL_ARGUMENT; on failure nothing is written.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_laplacian_export(
+    laplacian: *const meshseq_laplacian,
+    matrix: u32,
+    format: u32,
+    indptr: *mut usize,
+    indptr_capacity: usize,
+    indices: *mut u32,
+    indices_capacity: usize,
+    values: *mut f64,
+    values_capacity: usize,
+) -> meshseq_status {
+    call_on("meshseq_laplacian_export", laplacian, |s| {
+        let m = s.matrix(matrix, format)?;
+        export_into(
+            m,
+            indptr,
+            indptr_capacity,
+            indices,
+            indices_capacity,
+            values,
+            values_capacity,
+        )
+    })
+}
+
+/// A borrowed, read-only view of W, L or Delta_u in CSR or CSC form, valid
+/// until the Laplacian is freed (no copy).
+///
+/// @param laplacian The Laplacian (borrowed; must outlive every use of the view).
+/// @param matrix    MESHSEQ_MATRIX_STIFFNESS, _SYMMETRIC or _UNSYMMETRIC.
+/// @param format    MESHSEQ_FORMAT_CSR or MESHSEQ_FORMAT_CSC.
+/// @param out       Out: the view.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT or MESHSEQ_ERR_NULL_ARGUMENT.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_laplacian_view(
+    laplacian: *const meshseq_laplacian,
+    matrix: u32,
+    format: u32,
+    out: *mut meshseq_sparse_view,
+) -> meshseq_status {
+    call_on("meshseq_laplacian_view", laplacian, |s| {
+        let m = s.matrix(matrix, format)?;
+        let view = meshseq_sparse_view {
+            n: m.n(),
+            nnz: m.nnz(),
+            indptr: m.pattern().indptr().as_ptr(),
+            indices: m.pattern().indices().as_ptr(),
+            values: m.values().as_ptr(),
+        };
+        raw::write(out, view, "out")
+    })
+}
+
+/// Copies the mass (vertex dual measures) m, #V*K doubles, frame-major.
+///
+/// @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL or MESHSEQ_ERR_NULL_ARGUMENT.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_laplacian_mass(
+    laplacian: *const meshseq_laplacian,
+    out: *mut f64,
+    capacity: usize,
+) -> meshseq_status {
+    call_on("meshseq_laplacian_mass", laplacian, |s| {
+        raw::copy_out(s.laplacian.mass(), out, capacity, "out")
+    })
+}
+
+/// Copies the spatial edge weights w, #K*E doubles, frame-major; edges in the
+/// order of meshseq_sequence_edges().
+///
+/// @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL or MESHSEQ_ERR_NULL_ARGUMENT.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_laplacian_spatial_weights(
+    laplacian: *const meshseq_laplacian,
+    out: *mut f64,
+    capacity: usize,
+) -> meshseq_status {
+    call_on("meshseq_laplacian_spatial_weights", laplacian, |s| {
+        raw::copy_out(s.laplacian.spatial_weights(), out, capacity, "out")
+    })
+}
+
+/// Copies the temporal edge weights wt, #(K-1)*V doubles: entry k*V+i couples
+/// vertex i of frames k and k+1.
+///
+/// @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL or MESHSEQ_ERR_NULL_ARGUMENT.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_laplacian_temporal_weights(
+    laplacian: *const meshseq_laplacian,
+    out: *mut f64,
+    capacity: usize,
+) -> meshseq_status {
+    call_on("meshseq_laplacian_temporal_weights", laplacian, |s| {
+        raw::copy_out(s.laplacian.temporal_weights(), out, capacity, "out")
+    })
+}
+
+fn frame_index(s: &LaplacianState, k: usize, n_blocks: usize, what: &str) -> Result<()> {
+    if k >= n_blocks {
+        return Err(Error::invalid_argument(format!(
+            "{what} {k} is out of range ({n_blocks} exist for K={})",
+            s.laplacian.sequence().n_frames()
+        )));
+    }
+    Ok(())
+}
+
+/// Copies the spatial block L^(k) (the V x V diagonal block of L at frame k)
+/// in CSR form: #V+1 offsets, #block_nnz (see meshseq_laplacian_dims())
+/// local vertex indices and values.
+///
+/// @param frame Frame k < K.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (frame), MESHSEQ_ERR_BUFFER_TOO_SMALL or
+///         MESHSEQ_ERR_NULL_ARGUMENT; on failure nothing is written.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_laplacian_spatial_block(
+    laplacian: *const meshseq_laplacian,
+    frame: usize,
+    indptr: *mut usize,
+    indptr_capacity: usize,
+    indices: *mut u32,
+    indices_capacity: usize,
+    values: *mut f64,
+    values_capacity: usize,
+) -> meshseq_status {
+    call_on("meshseq_laplacian_spatial_block", laplacian, |s| {
+        frame_index(s, frame, s.laplacian.sequence().n_frames(), "frame")?;
+        let block = s.laplacian.spatial_block(frame);
+        export_into(
+            &block,
+            indptr,
+            indptr_capacity,
+            indices,
+            indices_capacity,
+            values,
+            values_capacity,
+        )
+    })
+}
+
+/// Copies the temporal block D^(k): the diagonal of L coupling frames k and
+/// k+1, D[k][i] = wt[k][i] / sqrt(m[k][i] m[k+1][i]), #V doubles.
+///
+/// @param interval k < K-1.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (interval), MESHSEQ_ERR_BUFFER_TOO_SMALL or
+///         MESHSEQ_ERR_NULL_ARGUMENT.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_laplacian_temporal_block(
+    laplacian: *const meshseq_laplacian,
+    interval: usize,
+    out: *mut f64,
+    capacity: usize,
+) -> meshseq_status {
+    call_on("meshseq_laplacian_temporal_block", laplacian, |s| {
+        frame_index(
+            s,
+            interval,
+            s.laplacian.sequence().n_frames() - 1,
+            "interval",
+        )?;
+        raw::copy_out(&s.laplacian.temporal_block(interval), out, capacity, "out")
+    })
+}
+
+/// y = A x for `nrhs` columns, A one of W, L, Delta_u.
+///
+/// @param matrix MESHSEQ_MATRIX_STIFFNESS, _SYMMETRIC or _UNSYMMETRIC.
+/// @param x      #n*nrhs doubles, column-major (n = V*K). Borrowed for the call.
+/// @param y      Out: #n*nrhs doubles, column-major; must not overlap `x`.
+/// @param nrhs   Number of columns (>= 1).
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (matrix, nrhs = 0, overlapping buffers),
+///         MESHSEQ_ERR_SIZE_OVERFLOW or MESHSEQ_ERR_NULL_ARGUMENT.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_laplacian_apply(
+    laplacian: *const meshseq_laplacian,
+    matrix: u32,
+    x: *const f64,
+    y: *mut f64,
+    nrhs: usize,
+) -> meshseq_status {
+    call_on("meshseq_laplacian_apply", laplacian, |s| {
+        let m = s.matrix(matrix, MESHSEQ_FORMAT_CSR)?;
+        if nrhs == 0 {
+            return Err(Error::invalid_argument("nrhs is 0"));
+        }
+        let len = crate::error::checked_mul(m.n(), nrhs, "n*nrhs")?;
+        raw::check_disjoint((x, len, "x"), (y.cast_const(), len, "y"))?;
+        let xs = raw::slice(x, len, "x")?;
+        let ys = raw::slice_mut(y, len, "y")?;
+        super::threads::install(|| m.mul_dense(xs, ys, nrhs))
+    })
+}
