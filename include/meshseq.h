@@ -592,13 +592,17 @@ void meshseq_laplacian_free(struct meshseq_laplacian *laplacian);
 /**
  * Dimensions. Any out-pointer may be NULL.
  *
- * @param laplacian The Laplacian (borrowed).
- * @param n         Out: V*K, the number of rows (= columns) of W, L and Delta_u.
+ * @param laplacian  The Laplacian (borrowed).
+ * @param n_vertices Out: V.
+ * @param n_frames   Out: K.
+ * @param n          Out: V*K, the number of rows (= columns) of W, L and Delta_u.
  * @param nnz       Out: stored entries of each of them, VK + 2EK + 2V(K-1) (explicit zeros kept).
  * @param block_nnz Out: stored entries of one spatial block L^(k), V + 2E.
  * @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT or MESHSEQ_ERR_POISONED.
  */
 meshseq_status meshseq_laplacian_dims(const struct meshseq_laplacian *laplacian,
+                                      size_t *n_vertices,
+                                      size_t *n_frames,
                                       size_t *n,
                                       size_t *nnz,
                                       size_t *block_nnz);

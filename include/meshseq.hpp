@@ -207,6 +207,182 @@ private:
     detail::Owner<meshseq_sequence, meshseq_sequence_free> h_;
 };
 
+/// A sparse matrix copied out of the library (CSR or CSC arrays).
+struct SparseMatrix {
+    std::size_t n = 0;
+    std::vector<std::size_t> indptr;     ///< #n+1 offsets
+    std::vector<std::uint32_t> indices;  ///< #nnz row or column indices
+    std::vector<double> values;          ///< #nnz values
+};
+
+/// The 3D+t Laplace operator of a sequence (wraps meshseq_laplacian).
+class Laplacian {
+public:
+    /// Options initialised by meshseq_laplacian_options_default().
+    static meshseq_laplacian_options default_options() {
+        meshseq_laplacian_options o;
+        check(meshseq_laplacian_options_default(&o));
+        return o;
+    }
+
+    explicit Laplacian(const Sequence &sequence, const meshseq_laplacian_options &options = default_options()) {
+        detail::ensure_version();
+        meshseq_laplacian *out = nullptr;
+        check(meshseq_laplacian_new(sequence.get(), &options, &out));
+        h_ = Owner(out);
+    }
+
+    /// V.
+    std::size_t vertices() const { return dims()[0]; }
+    /// K.
+    std::size_t frames() const { return dims()[1]; }
+    /// V*K.
+    std::size_t n() const { return dims()[2]; }
+    /// Stored entries of W, L and Delta_u.
+    std::size_t nnz() const { return dims()[3]; }
+    /// Stored entries of one spatial block L^(k).
+    std::size_t block_nnz() const { return dims()[4]; }
+
+    /// W, L or Delta_u (MESHSEQ_MATRIX_*) as CSR or CSC (MESHSEQ_FORMAT_*), copied.
+    SparseMatrix matrix(std::uint32_t which, std::uint32_t format = MESHSEQ_FORMAT_CSR) const {
+        SparseMatrix m;
+        m.n = n();
+        m.indptr.resize(m.n + 1);
+        m.indices.resize(nnz());
+        m.values.resize(nnz());
+        check(meshseq_laplacian_export(get(), which, format, m.indptr.data(), m.indptr.size(),
+                                       m.indices.data(), m.indices.size(), m.values.data(),
+                                       m.values.size()));
+        return m;
+    }
+
+    /// A borrowed view of W, L or Delta_u, valid while this object lives.
+    meshseq_sparse_view view(std::uint32_t which, std::uint32_t format = MESHSEQ_FORMAT_CSR) const {
+        meshseq_sparse_view v;
+        check(meshseq_laplacian_view(get(), which, format, &v));
+        return v;
+    }
+
+    /// The spatial block L^(k), CSR over local vertex indices.
+    SparseMatrix spatial_block(std::size_t k) const {
+        SparseMatrix m;
+        m.n = vertices();
+        m.indptr.resize(m.n + 1);
+        m.indices.resize(block_nnz());
+        m.values.resize(block_nnz());
+        check(meshseq_laplacian_spatial_block(get(), k, m.indptr.data(), m.indptr.size(),
+                                              m.indices.data(), m.indices.size(),
+                                              m.values.data(), m.values.size()));
+        return m;
+    }
+
+    /// D^(k), #V doubles (k < K-1).
+    std::vector<double> temporal_block(std::size_t k) const {
+        std::vector<double> d(vertices());
+        check(meshseq_laplacian_temporal_block(get(), k, d.data(), d.size()));
+        return d;
+    }
+
+    /// The mass m, #V*K doubles.
+    std::vector<double> mass() const {
+        std::vector<double> m(n());
+        check(meshseq_laplacian_mass(get(), m.data(), m.size()));
+        return m;
+    }
+
+    /// Spatial weights w, #K*E doubles (edges as Sequence::edges()).
+    std::vector<double> spatial_weights(std::size_t n_edges) const {
+        std::vector<double> w(frames() * n_edges);
+        check(meshseq_laplacian_spatial_weights(get(), w.data(), w.size()));
+        return w;
+    }
+
+    /// Temporal weights wt, #(K-1)*V doubles.
+    std::vector<double> temporal_weights() const {
+        std::vector<double> w(n() - vertices());
+        check(meshseq_laplacian_temporal_weights(get(), w.data(), w.size()));
+        return w;
+    }
+
+    /// y = A x for `nrhs` column-major columns, A one of MESHSEQ_MATRIX_*.
+    std::vector<double> apply(std::uint32_t which, View<double> x, std::size_t nrhs = 1) const {
+        detail::require_size("x", x.size, n() * nrhs);
+        std::vector<double> y(x.size);
+        check(meshseq_laplacian_apply(get(), which, x.data, y.data(), nrhs));
+        return y;
+    }
+
+    const meshseq_laplacian *get() const noexcept { return h_.get(); }
+
+private:
+    using Owner = detail::Owner<meshseq_laplacian, meshseq_laplacian_free>;
+
+    /// {V, K, V*K, nnz, block nnz}.
+    std::array<std::size_t, 5> dims() const {
+        std::array<std::size_t, 5> d{};
+        check(meshseq_laplacian_dims(get(), &d[0], &d[1], &d[2], &d[3], &d[4]));
+        return d;
+    }
+
+    Owner h_;
+};
+
+/// A sparse Cholesky factorisation of alpha M - W + diag(d) (wraps meshseq_factor).
+class Factor {
+public:
+    /// A system initialised by meshseq_system_default() (alpha 0, d = 0, all free).
+    static meshseq_system default_system() {
+        meshseq_system s;
+        check(meshseq_system_default(&s));
+        return s;
+    }
+
+    Factor(const Laplacian &laplacian, const meshseq_system &system,
+           const meshseq_factor_options *options = nullptr) {
+        detail::ensure_version();
+        meshseq_factor *out = nullptr;
+        check(meshseq_factor_new(laplacian.get(), &system, options, &out));
+        h_ = Owner(out);
+    }
+
+    /// Same pattern, new alpha and full d (empty: d = 0); only the numeric part is redone.
+    Factor refactor(double alpha, View<double> diagonal = {}) const {
+        if (diagonal.size) detail::require_size("diagonal", diagonal.size, n_total());
+        meshseq_factor *out = nullptr;
+        check(meshseq_factor_refactor(get(), alpha, diagonal.size ? diagonal.data : nullptr, &out));
+        return Factor(out);
+    }
+
+    /// Number of free unknowns (the size of a solve).
+    std::size_t n() const { return dims()[0]; }
+    /// V*K.
+    std::size_t n_total() const { return dims()[1]; }
+    /// nnz of the Cholesky factor.
+    std::size_t fill() const { return dims()[2]; }
+
+    /// x = A^-1 b for `nrhs` column-major columns.
+    std::vector<double> solve(View<double> b, std::size_t nrhs = 1) const {
+        detail::require_size("b", b.size, n() * nrhs);
+        std::vector<double> x(b.size);
+        check(meshseq_factor_solve_into(get(), b.data, x.data(), nrhs));
+        return x;
+    }
+
+    const meshseq_factor *get() const noexcept { return h_.get(); }
+
+private:
+    using Owner = detail::Owner<meshseq_factor, meshseq_factor_free>;
+    explicit Factor(meshseq_factor *h) : h_(h) {}
+
+    std::array<std::size_t, 3> dims() const {
+        std::array<std::size_t, 3> d{};
+        check(meshseq_factor_dims(get(), &d[0], &d[1], &d[2]));
+        return d;
+    }
+
+    Owner h_;
+};
+
 }  // namespace meshseq
 
 #endif  // MESHSEQ_HPP

@@ -81,7 +81,14 @@ fn exports_and_views_match_the_rust_matrices() {
     let rust = Laplacian::new(seq.clone(), &opts).unwrap();
     let (mut n, mut nnz, mut bnnz) = (0, 0, 0);
     assert_eq!(
-        meshseq_laplacian_dims(lap, &mut n, &mut nnz, &mut bnnz),
+        meshseq_laplacian_dims(
+            lap,
+            ptr::null_mut(),
+            ptr::null_mut(),
+            &mut n,
+            &mut nnz,
+            &mut bnnz
+        ),
         MESHSEQ_OK
     );
     assert_eq!((n, nnz), (rust.n(), rust.stiffness().nnz()));
@@ -252,7 +259,14 @@ fn bad_options_and_buffers_are_named_errors() {
     let (s, lap) = new_laplacian(cseq, 1.0);
     assert_eq!(s, MESHSEQ_OK);
     let (mut n, mut nnz) = (0, 0);
-    meshseq_laplacian_dims(lap, &mut n, &mut nnz, ptr::null_mut());
+    meshseq_laplacian_dims(
+        lap,
+        ptr::null_mut(),
+        ptr::null_mut(),
+        &mut n,
+        &mut nnz,
+        ptr::null_mut(),
+    );
     let mut indptr = vec![7usize; n + 1];
     let mut indices = vec![7u32; nnz];
     let mut values = vec![7.0; nnz - 1];
@@ -295,7 +309,14 @@ fn factor_solves_and_refactors_through_the_c_api() {
     let (s, lap) = new_laplacian(cseq, 1.0);
     assert_eq!(s, MESHSEQ_OK);
     let mut n = 0;
-    meshseq_laplacian_dims(lap, &mut n, ptr::null_mut(), ptr::null_mut());
+    meshseq_laplacian_dims(
+        lap,
+        ptr::null_mut(),
+        ptr::null_mut(),
+        &mut n,
+        ptr::null_mut(),
+        ptr::null_mut(),
+    );
 
     // alpha = 0 and no d: singular (constants are in the kernel), a named error.
     let mut sys = meshseq_system_default_value();

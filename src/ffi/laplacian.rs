@@ -231,20 +231,26 @@ pub extern "C" fn meshseq_laplacian_free(laplacian: *mut meshseq_laplacian) {
 
 /// Dimensions. Any out-pointer may be NULL.
 ///
-/// @param laplacian The Laplacian (borrowed).
-/// @param n         Out: V*K, the number of rows (= columns) of W, L and Delta_u.
+/// @param laplacian  The Laplacian (borrowed).
+/// @param n_vertices Out: V.
+/// @param n_frames   Out: K.
+/// @param n          Out: V*K, the number of rows (= columns) of W, L and Delta_u.
 /// @param nnz       Out: stored entries of each of them, VK + 2EK + 2V(K-1) (explicit zeros kept).
 /// @param block_nnz Out: stored entries of one spatial block L^(k), V + 2E.
 /// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT or MESHSEQ_ERR_POISONED.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_laplacian_dims(
     laplacian: *const meshseq_laplacian,
+    n_vertices: *mut usize,
+    n_frames: *mut usize,
     n: *mut usize,
     nnz: *mut usize,
     block_nnz: *mut usize,
 ) -> meshseq_status {
     call_on("meshseq_laplacian_dims", laplacian, |s| {
         let l = &s.laplacian;
+        raw::write_optional(n_vertices, l.sequence().n_vertices());
+        raw::write_optional(n_frames, l.sequence().n_frames());
         raw::write_optional(n, l.n());
         raw::write_optional(nnz, l.stiffness().nnz());
         let seq = l.sequence();
