@@ -12,6 +12,7 @@
 
 #![deny(unsafe_op_in_unsafe_fn)]
 
+pub mod arap;
 pub mod connectivity;
 pub mod error;
 pub mod ffi;

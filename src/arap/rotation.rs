@@ -1,0 +1,478 @@
+//! Best-fitting rotations (the ARAP local step, SPEC §6): for a covariance
+//! `S = sum_b w_ab (X_a - X_b)(X'_a - X'_b)^T` (`N x N`, `N` = 3 or 4) the
+//! rotation `R` in SO(N) maximising `tr(R S)`, i.e. `R = V U^T` from the SVD
+//! `S = U Sigma V^T` with the column of `U` for the smallest singular value
+//! flipped when `det(V U^T) < 0`.
+//!
+//! Why not nalgebra's SVD: the 4x4 fit runs once per space-time vertex per
+//! iteration, and nalgebra's general SVD plus the fix costs ~1.3 µs. Here a
+//! one-sided (Hestenes) Jacobi SVD works on the columns of `S V` directly, so
+//! it never squares the condition number (as an eigen-decomposition of
+//! `S^T S` would) and it can be warm-started from the previous fit's `V`: after
+//! the first ARAP iteration `S V_prev` is almost column-orthogonal and one or
+//! two sweeps suffice.
+//!
+//! The reflection fix needs no determinant test: `V` is a product of plane
+//! rotations (det +1), and the column of `U` for the smallest singular value
+//! is rebuilt as the normalised cofactor vector of the others, which is the
+//! unit vector completing them to det(U) = +1. When `det(S) > 0` that is the
+//! SVD's own column, when `det(S) < 0` its negation (the fix), and when the
+//! smallest singular value is zero it is the only choice that is a rotation —
+//! so rank `N-1` input (a planar one-ring) is handled exactly, not as a special
+//! case. Only rank `<= N-2`, where the best rotation is not unique, or a
+//! Jacobi run that fails to converge falls back to nalgebra's SVD.
+//!
+//! Everything is sequential arithmetic on fixed-size arrays: the same input
+//! (and warm start) gives the same bits on any thread.
+
+/// A square matrix as `N` rows of `N` entries (row-major): `m[r][c]`.
+pub type Mat<const N: usize> = [[f64; N]; N];
+
+/// A 3x3 matrix, row-major.
+pub type Mat3 = Mat<3>;
+
+/// A 4x4 matrix, row-major.
+pub type Mat4 = Mat<4>;
+
+/// Columns are orthogonal when `|a_i . a_j| <= ORTHOGONALITY * |a_i| |a_j|`.
+/// A few ulps: the fitted rotation is then accurate to rounding.
+const ORTHOGONALITY: f64 = 4.0 * f64::EPSILON;
+
+/// Sweeps before giving up on Jacobi and using the fallback. A cold start
+/// converges in 5–7 sweeps for N = 4 (quadratic convergence), so 30 means
+/// something pathological (NaN, overflow).
+const MAX_SWEEPS: usize = 30;
+
+/// Second-smallest singular value below this fraction of the largest: the
+/// rank is `<= N-2`, the best rotation is not unique, use the fallback.
+const RANK_TOLERANCE: f64 = 1e-12;
+
+/// The identity matrix.
+pub fn identity<const N: usize>() -> Mat<N> {
+    let mut m = [[0.0; N]; N];
+    for (r, row) in m.iter_mut().enumerate() {
+        row[r] = 1.0;
+    }
+    m
+}
+
+/// The best rotation for a 3x3 covariance `s` (row-major); `warm` as in
+/// [`best_rotation`].
+pub fn best_rotation3(s: &Mat3, warm: &mut Mat3) -> Mat3 {
+    best_rotation(s, warm)
+}
+
+/// The best rotation for a 4x4 covariance `s` (row-major); `warm` as in
+/// [`best_rotation`].
+pub fn best_rotation4(s: &Mat4, warm: &mut Mat4) -> Mat4 {
+    best_rotation(s, warm)
+}
+
+/// The rotation `R` (row-major, SO(N)) maximising `tr(R s)` for a covariance
+/// `s` (row-major `N x N`).
+///
+/// `warm` holds the right singular vectors `V` of a previous, similar fit
+/// (column `j` is `warm[.][j]`; the identity for a cold start; it must be a
+/// rotation) and is overwritten with this fit's `V`. The result does not
+/// depend on the warm start beyond rounding; `s = 0` gives the identity.
+pub fn best_rotation<const N: usize>(s: &Mat<N>, warm: &mut Mat<N>) -> Mat<N> {
+    match jacobi_rotation(s, warm) {
+        Some(r) => r,
+        None => {
+            *warm = identity();
+            svd_rotation(s)
+        }
+    }
+}
+
+/// The reference method: nalgebra's SVD `s = U Sigma V^T`, `R = V U^T`, and
+/// if `det(R) < 0` the column of `U` for the smallest singular value negated.
+/// Exact but slow; used as the fallback and in tests and benchmarks.
+pub fn svd_rotation<const N: usize>(s: &Mat<N>) -> Mat<N> {
+    let m = nalgebra::DMatrix::from_fn(N, N, |r, c| s[r][c]);
+    let svd = m.svd(true, true);
+    let (Some(mut u), Some(v_t)) = (svd.u, svd.v_t) else {
+        return identity();
+    };
+    let v = v_t.transpose();
+    if (&v * u.transpose()).determinant() < 0.0 {
+        let smallest = (0..N)
+            .min_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]))
+            .unwrap_or(N - 1);
+        u.column_mut(smallest).neg_mut();
+    }
+    let r = v * u.transpose();
+    let mut out = [[0.0; N]; N];
+    for (i, row) in out.iter_mut().enumerate() {
+        for (j, x) in row.iter_mut().enumerate() {
+            *x = r[(i, j)];
+        }
+    }
+    out
+}
+
+/// One-sided Jacobi SVD of `s` started from `warm` (updated to the new `V`),
+/// then `R = V U^T` with the smallest column of `U` completed by cofactors.
+/// `None` when the rank is `<= N-2`, the input is not finite, or Jacobi did
+/// not converge.
+fn jacobi_rotation<const N: usize>(s: &Mat<N>, warm: &mut Mat<N>) -> Option<Mat<N>> {
+    // Columns: a[j] = (S V)[.][j], v[j] = V[.][j].
+    let mut v: [[f64; N]; N] = transpose(warm);
+    let mut a = [[0.0; N]; N];
+    for (aj, vj) in a.iter_mut().zip(&v) {
+        *aj = mat_vec(s, vj);
+    }
+    if a.iter().flatten().all(|&x| x == 0.0) {
+        return Some(identity());
+    }
+    if !a.iter().flatten().all(|x| x.is_finite()) {
+        return None;
+    }
+    // Squared column norms, kept up to date through the rotations (exactly
+    // as in Rutishauser's formulation) and refreshed once per sweep.
+    let mut sq: [f64; N] = std::array::from_fn(|j| dot(&a[j], &a[j]));
+    let mut converged = false;
+    for _ in 0..MAX_SWEEPS {
+        let mut rotated = false;
+        for &(i, j) in pair_order::<N>() {
+            rotated |= orthogonalise_pair(&mut a, &mut v, &mut sq, i, j);
+        }
+        if !rotated {
+            converged = true;
+            break;
+        }
+        sq = std::array::from_fn(|j| dot(&a[j], &a[j]));
+    }
+    if !converged {
+        return None;
+    }
+    let norms: [f64; N] = sq.map(f64::sqrt);
+    let smallest = argmin(&norms);
+    let largest = norms.iter().copied().fold(0.0, f64::max);
+    let second_smallest = (0..N)
+        .filter(|&j| j != smallest)
+        .map(|j| norms[j])
+        .fold(f64::INFINITY, f64::min);
+    if !(second_smallest > RANK_TOLERANCE * largest) {
+        return None;
+    }
+    let mut u = [[0.0; N]; N];
+    for j in (0..N).filter(|&j| j != smallest) {
+        u[j] = a[j].map(|x| x / norms[j]);
+    }
+    u[smallest] = completing_column(&u, smallest);
+    *warm = transpose(&v);
+    // R = V U^T = sum_j v_j u_j^T.
+    let mut r = [[0.0; N]; N];
+    for (row, rrow) in r.iter_mut().enumerate() {
+        for (col, x) in rrow.iter_mut().enumerate() {
+            *x = (0..N).map(|j| v[j][row] * u[j][col]).sum();
+        }
+    }
+    Some(r)
+}
+
+/// The pairs of one sweep. For N = 4 in parallel ordering: consecutive pairs
+/// (0,1),(2,3) etc. touch different columns, so the CPU overlaps their
+/// (latency-bound: div, sqrt, div) rotation angles (measured ~25% faster).
+fn pair_order<const N: usize>() -> &'static [(usize, usize)] {
+    match N {
+        3 => &[(0, 1), (0, 2), (1, 2)],
+        4 => &[(0, 1), (2, 3), (0, 2), (1, 3), (0, 3), (1, 2)],
+        _ => unimplemented!("best rotations are implemented for N = 3 and 4"),
+    }
+}
+
+/// One Jacobi rotation making columns `i` and `j` of `a` orthogonal (applied
+/// to `v` too; `sq` holds the squared column norms). Returns whether the pair
+/// was not orthogonal yet.
+#[inline]
+fn orthogonalise_pair<const N: usize>(
+    a: &mut [[f64; N]; N],
+    v: &mut [[f64; N]; N],
+    sq: &mut [f64; N],
+    i: usize,
+    j: usize,
+) -> bool {
+    let (alpha, beta) = (sq[i], sq[j]);
+    let gamma = dot(&a[i], &a[j]);
+    if gamma * gamma <= ORTHOGONALITY * ORTHOGONALITY * (alpha * beta) {
+        return false;
+    }
+    // Rutishauser's stable formulas: tan of the smaller rotation angle
+    // (sqrt instead of hypot, which is several times slower; for huge zeta,
+    // where zeta^2 would overflow, t = 1/(2 zeta) to full precision).
+    let zeta = (beta - alpha) / (2.0 * gamma);
+    let t = if zeta.abs() > 1e150 {
+        0.5 / zeta
+    } else {
+        zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt())
+    };
+    let c = 1.0 / (1.0 + t * t).sqrt();
+    let s = c * t;
+    rotate(&mut a[..], i, j, c, s);
+    rotate(&mut v[..], i, j, c, s);
+    sq[i] = alpha - t * gamma;
+    sq[j] = beta + t * gamma;
+    true
+}
+
+/// Columns `(x_i, x_j) <- (c x_i - s x_j, s x_i + c x_j)`.
+#[inline]
+fn rotate<const N: usize>(cols: &mut [[f64; N]], i: usize, j: usize, c: f64, s: f64) {
+    for r in 0..N {
+        let (xi, xj) = (cols[i][r], cols[j][r]);
+        cols[i][r] = c * xi - s * xj;
+        cols[j][r] = s * xi + c * xj;
+    }
+}
+
+/// The unit vector completing the orthonormal columns `u[j]`, `j != m`, to a
+/// matrix of determinant +1: the cofactors of column `m` (they do not depend
+/// on column `m` itself), normalised.
+fn completing_column<const N: usize>(u: &[[f64; N]; N], m: usize) -> [f64; N] {
+    let mut c = [0.0; N];
+    for (row, cr) in c.iter_mut().enumerate() {
+        *cr = cofactor(u, row, m);
+    }
+    let n = dot(&c, &c).sqrt();
+    c.map(|x| x / n)
+}
+
+/// Cofactor `(-1)^(row+col) det(minor)` of the matrix whose column `j` is
+/// `cols[j]`, i.e. entry `(r, j)` is `cols[j][r]`.
+fn cofactor<const N: usize>(cols: &[[f64; N]; N], row: usize, col: usize) -> f64 {
+    let mut minor = [[0.0; 3]; 3];
+    let mut size = 0;
+    for (mi, r) in (0..N).filter(|&r| r != row).enumerate() {
+        let mut mj = 0;
+        for (j, cj) in cols.iter().enumerate() {
+            if j != col {
+                minor[mi][mj] = cj[r];
+                mj += 1;
+            }
+        }
+        size = mi + 1;
+    }
+    let d = match size {
+        1 => minor[0][0],
+        2 => minor[0][0] * minor[1][1] - minor[0][1] * minor[1][0],
+        _ => {
+            minor[0][0] * (minor[1][1] * minor[2][2] - minor[1][2] * minor[2][1])
+                - minor[0][1] * (minor[1][0] * minor[2][2] - minor[1][2] * minor[2][0])
+                + minor[0][2] * (minor[1][0] * minor[2][1] - minor[1][1] * minor[2][0])
+        }
+    };
+    if (row + col) % 2 == 0 { d } else { -d }
+}
+
+#[inline]
+fn dot<const N: usize>(x: &[f64; N], y: &[f64; N]) -> f64 {
+    let mut s = 0.0;
+    for r in 0..N {
+        s += x[r] * y[r];
+    }
+    s
+}
+
+#[inline]
+fn mat_vec<const N: usize>(m: &Mat<N>, x: &[f64; N]) -> [f64; N] {
+    std::array::from_fn(|r| dot(&m[r], x))
+}
+
+fn transpose<const N: usize>(m: &Mat<N>) -> Mat<N> {
+    std::array::from_fn(|r| std::array::from_fn(|c| m[c][r]))
+}
+
+fn argmin<const N: usize>(x: &[f64; N]) -> usize {
+    let mut best = 0;
+    for j in 1..N {
+        if x[j] < x[best] {
+            best = j;
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small deterministic generator (tests must not depend on a crate).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        }
+        fn mat<const N: usize>(&mut self) -> Mat<N> {
+            std::array::from_fn(|_| std::array::from_fn(|_| self.next()))
+        }
+    }
+
+    fn max_diff<const N: usize>(a: &Mat<N>, b: &Mat<N>) -> f64 {
+        a.iter()
+            .flatten()
+            .zip(b.iter().flatten())
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    }
+
+    fn mul<const N: usize>(a: &Mat<N>, b: &Mat<N>) -> Mat<N> {
+        std::array::from_fn(|r| std::array::from_fn(|c| (0..N).map(|k| a[r][k] * b[k][c]).sum()))
+    }
+
+    fn det<const N: usize>(m: &Mat<N>) -> f64 {
+        nalgebra::DMatrix::from_fn(N, N, |r, c| m[r][c]).determinant()
+    }
+
+    fn trace_rs<const N: usize>(r: &Mat<N>, s: &Mat<N>) -> f64 {
+        (0..N).map(|i| mul(r, s)[i][i]).sum()
+    }
+
+    /// `sigma_1 / (sigma_{N-1} + sigma_N)`.
+    fn condition<const N: usize>(s: &Mat<N>) -> f64 {
+        let mut sv: Vec<f64> = nalgebra::DMatrix::from_fn(N, N, |r, c| s[r][c])
+            .singular_values()
+            .iter()
+            .copied()
+            .collect();
+        sv.sort_by(f64::total_cmp);
+        sv[N - 1] / (sv[0] + sv[1])
+    }
+
+    /// First-order optimality: `R S = V Sigma' V^T` is symmetric, so its skew
+    /// part measures the error of `R` (times `|S|`).
+    fn assert_optimal<const N: usize>(r: &Mat<N>, s: &Mat<N>) {
+        let rs = mul(r, s);
+        let scale = s.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+        let skew = max_diff(&rs, &transpose(&rs));
+        let tol = 1e-14 * condition(s) * scale;
+        assert!(skew <= tol, "skew(RS) = {skew:e} > {tol:e}");
+    }
+
+    fn assert_rotation<const N: usize>(r: &Mat<N>) {
+        let rrt = mul(r, &transpose(r));
+        assert!(max_diff(&rrt, &identity()) < 1e-13, "not orthogonal: {r:?}");
+        assert!((det(r) - 1.0).abs() < 1e-13, "det {}", det(r));
+    }
+
+    fn check_random<const N: usize>(seed: u64) {
+        let mut g = Lcg(seed);
+        let mut reflections = 0;
+        for _ in 0..2000 {
+            let s: Mat<N> = g.mat();
+            reflections += (det(&s) < 0.0) as usize;
+            let mut warm = identity();
+            let r = best_rotation(&s, &mut warm);
+            assert_rotation(&r);
+            let reference = svd_rotation(&s);
+            // The fit is unique for full-rank input; its conditioning is
+            // sigma_1 / (sigma_{N-1} + sigma_N) (that of the polar factor).
+            // nalgebra's SVD (5 eps convergence) is itself off by up to
+            // ~1e-12 here; ours is checked to rounding by the skew part of
+            // R S below (~1e-16).
+            let tol = 1e-10 * condition(&s);
+            let d = max_diff(&r, &reference);
+            assert!(d < tol, "{s:?}: {r:?} vs {reference:?}: {d} > {tol}");
+            assert_optimal(&r, &s);
+            assert!(trace_rs(&r, &s) >= trace_rs(&reference, &s) - 1e-12);
+        }
+        assert!(reflections > 500, "the sample must contain reflections");
+    }
+
+    #[test]
+    fn random_matrices_match_nalgebra() {
+        check_random::<3>(1);
+        check_random::<4>(2);
+    }
+
+    #[test]
+    fn reflections_are_fixed() {
+        // A pure reflection: the best rotation flips the smallest direction.
+        let mut s: Mat4 = identity();
+        s[3][3] = -0.5;
+        let r = best_rotation4(&s, &mut identity());
+        assert_rotation(&r);
+        assert!(max_diff(&r, &identity()) < 1e-15, "{r:?}");
+        let mut s3: Mat3 = identity();
+        s3[0][0] = -1.0;
+        s3[1][1] = 2.0;
+        s3[2][2] = 3.0;
+        // Flipping the smallest singular value (1, on the x axis) gives I.
+        let r3 = best_rotation3(&s3, &mut identity());
+        assert!(max_diff(&r3, &identity()) < 1e-15, "{r3:?}");
+    }
+
+    #[test]
+    fn rank_deficient_matrices() {
+        let mut g = Lcg(7);
+        for _ in 0..500 {
+            // Rank N-1 (a planar one-ring): the best rotation is still unique.
+            let x: Mat4 = g.mat();
+            let y: Mat4 = g.mat();
+            let mut s: Mat4 = [[0.0; 4]; 4];
+            for k in 0..3 {
+                for r in 0..4 {
+                    for c in 0..4 {
+                        s[r][c] += x[k][r] * y[k][c];
+                    }
+                }
+            }
+            let r = best_rotation4(&s, &mut identity());
+            assert_rotation(&r);
+            let reference = svd_rotation(&s);
+            let tol = 1e-10 * condition(&s);
+            assert!(max_diff(&r, &reference) < tol, "{r:?} vs {reference:?}");
+            assert_optimal(&r, &s);
+            // Rank 1: not unique, but optimal.
+            let mut s1: Mat4 = [[0.0; 4]; 4];
+            for r in 0..4 {
+                for c in 0..4 {
+                    s1[r][c] = x[0][r] * y[0][c];
+                }
+            }
+            let r1 = best_rotation4(&s1, &mut identity());
+            assert_rotation(&r1);
+            let t_ref = trace_rs(&svd_rotation(&s1), &s1);
+            assert!((trace_rs(&r1, &s1) - t_ref).abs() < 1e-12 * t_ref.abs().max(1.0));
+        }
+        // Zero covariance: identity.
+        assert_eq!(best_rotation4(&[[0.0; 4]; 4], &mut identity()), identity());
+    }
+
+    #[test]
+    fn warm_start_gives_the_same_rotation() {
+        let mut g = Lcg(11);
+        for _ in 0..500 {
+            let s: Mat4 = g.mat();
+            let mut warm = identity();
+            let cold = best_rotation4(&s, &mut warm);
+            // Perturb S slightly and refit from the previous V, as ARAP does.
+            let mut s2 = s;
+            for row in s2.iter_mut() {
+                for x in row.iter_mut() {
+                    *x += 1e-3 * g.next();
+                }
+            }
+            let warm_fit = best_rotation4(&s2, &mut warm);
+            let cold_fit = best_rotation4(&s2, &mut identity());
+            let tol = 1e-13 * condition(&s2);
+            assert!(max_diff(&warm_fit, &cold_fit) < tol);
+            assert_optimal(&warm_fit, &s2);
+            assert!(max_diff(&cold, &svd_rotation(&s)) < 1e-12 * condition(&s));
+        }
+    }
+
+    #[test]
+    fn same_input_same_bits() {
+        let mut g = Lcg(5);
+        let s: Mat4 = g.mat();
+        let a = best_rotation4(&s, &mut identity());
+        let b = best_rotation4(&s, &mut identity());
+        assert_eq!(a, b);
+    }
+}
