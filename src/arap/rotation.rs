@@ -153,7 +153,8 @@ fn jacobi_rotation<const N: usize>(s: &Mat<N>, warm: &mut Mat<N>) -> Option<Mat<
         .filter(|&j| j != smallest)
         .map(|j| norms[j])
         .fold(f64::INFINITY, f64::min);
-    if !(second_smallest > RANK_TOLERANCE * largest) {
+    // (Written so that NaN norms also take the fallback.)
+    if second_smallest.is_nan() || second_smallest <= RANK_TOLERANCE * largest {
         return None;
     }
     let mut u = [[0.0; N]; N];
@@ -220,11 +221,9 @@ fn orthogonalise_pair<const N: usize>(
 /// Columns `(x_i, x_j) <- (c x_i - s x_j, s x_i + c x_j)`.
 #[inline]
 fn rotate<const N: usize>(cols: &mut [[f64; N]], i: usize, j: usize, c: f64, s: f64) {
-    for r in 0..N {
-        let (xi, xj) = (cols[i][r], cols[j][r]);
-        cols[i][r] = c * xi - s * xj;
-        cols[j][r] = s * xi + c * xj;
-    }
+    let (xi, xj) = (cols[i], cols[j]);
+    cols[i] = std::array::from_fn(|r| c * xi[r] - s * xj[r]);
+    cols[j] = std::array::from_fn(|r| s * xi[r] + c * xj[r]);
 }
 
 /// The unit vector completing the orthonormal columns `u[j]`, `j != m`, to a
