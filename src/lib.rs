@@ -16,6 +16,7 @@ pub mod arap;
 pub mod connectivity;
 pub mod duals;
 pub mod error;
+pub mod factor;
 pub mod ffi;
 pub mod geometry;
 pub mod io;
