@@ -1,0 +1,260 @@
+//! Static ARAP on one frame (Sorkine & Alexa 2007): the key-frame editor.
+//!
+//! Energy `sum_i sum_j w_ij |(p'_i - p'_j) - R_i (p_i - p_j)|^2` with the
+//! clamped cotangent weights of the frame (`cot/2` per triangle corner,
+//! summed per edge, then `max(w, 0)`: SPEC §6 Choice), over the region of
+//! interest; vertices outside it keep their positions. Handles are
+//! soft-anchored to their targets and, by default, the ROI boundary to its
+//! rest positions, with the same penalty rule as the space-time editor.
+
+use std::sync::Arc;
+
+use super::region::Region;
+use super::solver::{Graph, Prepared, SolveInput, solve};
+use super::{
+    ArapStats, DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_RELATIVE_TOLERANCE, Progress,
+};
+use crate::connectivity::Connectivity;
+use crate::error::{Error, ErrorKind, Result};
+use crate::geometry::{self, Vec3};
+
+/// Options of [`FrameEditor::new`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameEditOptions {
+    /// Penalty weight of the soft anchors; `None`: [`DEFAULT_KAPPA_SCALE`]
+    /// times the mean diagonal of the frame's cotangent stiffness over the ROI.
+    pub kappa: Option<f64>,
+    /// Stop when no coordinate changes by more than this; `None`:
+    /// [`DEFAULT_RELATIVE_TOLERANCE`] times the frame's bounding-box diagonal.
+    pub tolerance: Option<f64>,
+    /// Iteration limit (after the initial guess).
+    pub max_iterations: usize,
+    /// Anchor ROI vertices with a neighbour outside the ROI at their rest positions.
+    pub anchor_roi_boundary: bool,
+}
+
+impl Default for FrameEditOptions {
+    fn default() -> Self {
+        FrameEditOptions {
+            kappa: None,
+            tolerance: None,
+            max_iterations: DEFAULT_MAX_ITERATIONS,
+            anchor_roi_boundary: true,
+        }
+    }
+}
+
+/// The clamped cotangent weights of one frame: for each edge (in
+/// `conn.edges()` order) `max(0, sum over its triangles of cot(theta)/2)`,
+/// `theta` the angle opposite the edge. `positions`: `V` points.
+pub fn cotangent_weights(conn: &Connectivity, positions: &[Vec3]) -> Vec<f64> {
+    let mut w = vec![0.0; conn.n_edges()];
+    for (tri, edges) in conn.triangles().iter().zip(conn.triangle_edges()) {
+        let p = tri.map(|v| positions[v as usize]);
+        for c in 0..3 {
+            let u = geometry::sub(p[(c + 1) % 3], p[c]);
+            let v = geometry::sub(p[(c + 2) % 3], p[c]);
+            let cot = geometry::dot(u, v) / geometry::norm(geometry::cross(u, v));
+            w[edges[c] as usize] += 0.5 * cot;
+        }
+    }
+    w.iter_mut().for_each(|x| *x = x.max(0.0));
+    w
+}
+
+/// A prepared static edit of one frame: region of interest and handle
+/// vertices fixed, the system factorised; [`FrameEditor::deform`] then takes
+/// any targets for the handles without refactorising.
+pub struct FrameEditor {
+    rest: Vec<Vec3>,
+    region: Region,
+    /// Handle vertices (global indices), in the order targets are given.
+    handles: Vec<u32>,
+    /// Per anchored unknown (in the solver's order): `Some(h)` for handle
+    /// `h`, `None` for a boundary vertex anchored at rest.
+    anchor_source: Vec<Option<usize>>,
+    prepared: Prepared,
+    tolerance: f64,
+    max_iterations: usize,
+}
+
+impl FrameEditor {
+    /// Prepares the static edit of the frame `rest` (`V` points) on `conn`:
+    /// region of interest `roi` (`None`: all vertices), `handles` (distinct
+    /// ROI vertices).
+    ///
+    /// Errors: an invalid ROI or handle ([`ErrorKind::InvalidArgument`]); a
+    /// part of the ROI that neither a handle nor the boundary anchors
+    /// ([`ErrorKind::Unanchored`]); factorisation failures.
+    pub fn new(
+        conn: &Arc<Connectivity>,
+        rest: &[Vec3],
+        roi: Option<&[u32]>,
+        handles: &[u32],
+        options: &FrameEditOptions,
+    ) -> Result<FrameEditor> {
+        if rest.len() != conn.n_vertices() {
+            return Err(Error::new(
+                ErrorKind::DimensionMismatch,
+                format!("frame has {} points, V = {}", rest.len(), conn.n_vertices()),
+            ));
+        }
+        let region = Region::new(conn, roi)?;
+        let is_handle = handle_flags(&region, handles)?;
+        let weights = cotangent_weights(conn, rest);
+        let edges: Vec<(u32, u32, f64)> = region
+            .edges(conn)
+            .into_iter()
+            .filter(|&(_, _, e)| weights[e] > 0.0)
+            .map(|(a, b, e)| (a, b, weights[e]))
+            .collect();
+        let graph = Graph::from_edges(region.len(), &edges);
+        let handle_rank: Vec<Option<usize>> = {
+            let mut h = vec![None; region.len()];
+            for (k, &v) in handles.iter().enumerate() {
+                h[region.local[v as usize] as usize] = Some(k);
+            }
+            h
+        };
+        let mut anchors = Vec::new();
+        let mut anchor_source = Vec::new();
+        for r in 0..region.len() {
+            if is_handle[r] {
+                anchors.push(r as u32);
+                anchor_source.push(handle_rank[r]);
+            } else if options.anchor_roi_boundary && region.boundary[r] {
+                anchors.push(r as u32);
+                anchor_source.push(None);
+            }
+        }
+        let kappa = match options.kappa {
+            Some(k) => k,
+            None => DEFAULT_KAPPA_SCALE * mean_diagonal(conn, &weights, &region),
+        };
+        let describe = |r: usize| format!("vertex {}", region.vertices[r]);
+        let prepared = Prepared::new(graph, anchors, kappa, &describe)?;
+        let tolerance = options.tolerance.unwrap_or_else(|| {
+            let (lo, hi) = geometry::bounding_box(rest);
+            DEFAULT_RELATIVE_TOLERANCE * geometry::norm(geometry::sub(hi, lo))
+        });
+        check_tolerance(tolerance)?;
+        Ok(FrameEditor {
+            rest: rest.to_vec(),
+            region,
+            handles: handles.to_vec(),
+            anchor_source,
+            prepared,
+            tolerance,
+            max_iterations: options.max_iterations,
+        })
+    }
+
+    /// The handle vertices, in the order [`FrameEditor::deform`] takes targets.
+    pub fn handles(&self) -> &[u32] {
+        &self.handles
+    }
+
+    /// Seconds spent factorising in [`FrameEditor::new`].
+    pub fn factor_seconds(&self) -> f64 {
+        self.prepared.factor_seconds
+    }
+
+    /// Deforms the frame so that handle `h` moves to `targets[h]` (one target
+    /// per handle). Returns all `V` positions (rest outside the ROI) and the
+    /// statistics. `progress` as in the space-time session.
+    pub fn deform(
+        &self,
+        targets: &[Vec3],
+        progress: Option<&mut dyn FnMut(Progress) -> bool>,
+    ) -> Result<(Vec<Vec3>, ArapStats)> {
+        if targets.len() != self.handles.len() {
+            return Err(Error::new(
+                ErrorKind::DimensionMismatch,
+                format!(
+                    "{} targets for {} handles",
+                    targets.len(),
+                    self.handles.len()
+                ),
+            ));
+        }
+        if let Some(h) = targets
+            .iter()
+            .position(|t| t.iter().any(|c| !c.is_finite()))
+        {
+            return Err(Error::invalid_argument(format!(
+                "target of handle {h} (vertex {}) is not finite",
+                self.handles[h]
+            )));
+        }
+        let rest: Vec<Vec3> = self
+            .region
+            .vertices
+            .iter()
+            .map(|&i| self.rest[i as usize])
+            .collect();
+        let anchor_targets: Vec<Vec3> = self
+            .prepared
+            .anchors()
+            .iter()
+            .zip(&self.anchor_source)
+            .map(|(&r, src)| src.map_or(rest[r as usize], |h| targets[h]))
+            .collect();
+        let input = SolveInput {
+            rest: &rest,
+            targets: &anchor_targets,
+            solved: 0..3,
+            spatial: 0..3,
+            tolerance: self.tolerance,
+            max_iterations: self.max_iterations,
+        };
+        let (x, mut stats) = solve(&self.prepared, &input, progress)?;
+        stats.kappa = self.prepared.kappa();
+        let mut out = self.rest.clone();
+        for (&i, p) in self.region.vertices.iter().zip(x) {
+            out[i as usize] = p;
+        }
+        Ok((out, stats))
+    }
+}
+
+/// `is_handle[r]` per ROI vertex; errors for handles outside the ROI or repeated.
+fn handle_flags(region: &Region, handles: &[u32]) -> Result<Vec<bool>> {
+    let mut is_handle = vec![false; region.len()];
+    for &h in handles {
+        if !region.contains(h as usize) {
+            return Err(Error::invalid_argument(format!(
+                "handle vertex {h} is not in the region of interest"
+            )));
+        }
+        let r = region.local[h as usize] as usize;
+        if is_handle[r] {
+            return Err(Error::invalid_argument(format!(
+                "handle vertex {h} is given twice"
+            )));
+        }
+        is_handle[r] = true;
+    }
+    Ok(is_handle)
+}
+
+/// Mean over the ROI of the diagonal of the frame's whole stiffness `-W+`
+/// (edges leaving the ROI included, as SPEC §6 defines the default kappa).
+fn mean_diagonal(conn: &Connectivity, weights: &[f64], region: &Region) -> f64 {
+    let mut diag = vec![0.0; conn.n_vertices()];
+    for (&[i, j], &w) in conn.edges().iter().zip(weights) {
+        diag[i as usize] += w;
+        diag[j as usize] += w;
+    }
+    let sum: f64 = region.vertices.iter().map(|&i| diag[i as usize]).sum();
+    sum / region.len() as f64
+}
+
+pub(crate) fn check_tolerance(tolerance: f64) -> Result<()> {
+    if tolerance.is_finite() && tolerance >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid_argument(format!(
+            "tolerance must be finite and >= 0, got {tolerance}"
+        )))
+    }
+}

@@ -1,0 +1,629 @@
+//! Space-time ARAP editing of a mesh sequence (SPEC §6, paper §5.3).
+//!
+//! Points are `X[k][i] = (sqrt(beta) t[k], p[k][i])` in R^4 (SPEC §2); each
+//! vertex's cell is its spatial one-ring in its frame plus its temporal
+//! neighbours. Only the region of interest (ROI) x window `[k0, k1]` is
+//! solved, with edges leaving it dropped; everything else is copied through.
+//! Key frames are soft-anchored as whole frames; the ROI boundary (every frame)
+//! and the window ends are soft-anchored at rest unless switched off.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use super::keyframe::{FrameEditOptions, FrameEditor, check_tolerance};
+use super::region::Region;
+use super::solver::{Graph, Prepared, SolveInput, solve};
+use super::weights::ArapWeights;
+use super::{
+    ArapStats, DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_RELATIVE_TOLERANCE, Progress,
+};
+use crate::error::{Error, ErrorKind, Result};
+use crate::geometry::Vec3;
+use crate::operator::{Laplacian, LaplacianOptions};
+use crate::sequence::MeshSequence;
+
+/// What happens to the time coordinate `sqrt(beta) t` (SPEC §6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TimeMode {
+    /// Solved with the spatial coordinates, then discarded (each vertex keeps
+    /// its frame); the largest drift is reported. The paper's choice.
+    #[default]
+    Free,
+    /// Held at the rest values: only the three spatial columns are solved.
+    Fixed,
+}
+
+/// Options of an [`ArapSession`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArapOptions {
+    /// Time scale of the metric (SPEC §2), finite and `> 0`; default 1.
+    pub beta: f64,
+    /// Soft-constraint weight; `None`: [`DEFAULT_KAPPA_SCALE`] times the mean
+    /// diagonal entry of the whole sequence's `-W+` over the solved unknowns.
+    pub kappa: Option<f64>,
+    /// Stop when no spatial coordinate changes by more than this between two
+    /// iterations; `None`: [`DEFAULT_RELATIVE_TOLERANCE`] times the rest
+    /// bounding-box diagonal (the paper used 1e-3 absolute).
+    pub tolerance: Option<f64>,
+    /// Iteration limit after the initial guess; default
+    /// [`DEFAULT_MAX_ITERATIONS`] (the paper's Table 1: 10–157).
+    pub max_iterations: usize,
+    /// Anchor ROI vertices with a neighbour outside the ROI, every frame of
+    /// the window, at rest (default on).
+    pub anchor_roi_boundary: bool,
+    /// Anchor all ROI vertices of frames `k0` and `k1` at rest (default on;
+    /// off lets an edit propagate through the whole window).
+    pub anchor_window_ends: bool,
+    /// Time coordinate handling (default [`TimeMode::Free`]).
+    pub time: TimeMode,
+}
+
+impl Default for ArapOptions {
+    fn default() -> Self {
+        ArapOptions {
+            beta: 1.0,
+            kappa: None,
+            tolerance: None,
+            max_iterations: DEFAULT_MAX_ITERATIONS,
+            anchor_roi_boundary: true,
+            anchor_window_ends: true,
+            time: TimeMode::Free,
+        }
+    }
+}
+
+/// An edited key frame.
+#[derive(Debug, Clone, PartialEq)]
+pub enum KeyFrame {
+    /// Handle vertices `(vertex, target position)` of frame `frame`: the
+    /// frame is first edited by static ARAP ([`FrameEditor`]) with the ROI,
+    /// then anchored as a whole.
+    Handles {
+        /// Frame index `< K`.
+        frame: usize,
+        /// Distinct ROI vertices and their targets.
+        handles: Vec<(u32, [f64; 3])>,
+    },
+    /// The whole edited frame (from any tool): `V` positions; those of ROI
+    /// vertices are anchored, the others ignored.
+    Frame {
+        /// Frame index `< K`.
+        frame: usize,
+        /// `V` positions.
+        positions: Vec<[f64; 3]>,
+    },
+}
+
+impl KeyFrame {
+    /// The frame it edits.
+    pub fn frame(&self) -> usize {
+        match self {
+            KeyFrame::Handles { frame, .. } | KeyFrame::Frame { frame, .. } => *frame,
+        }
+    }
+}
+
+/// What the factorisation depends on: when it changes, refactorise.
+#[derive(Debug, Clone, PartialEq)]
+struct SystemKey {
+    roi: Option<Vec<u32>>,
+    window: (usize, usize),
+    key_frames: Vec<usize>,
+    anchor_roi_boundary: bool,
+    anchor_window_ends: bool,
+    kappa: Option<f64>,
+}
+
+/// The prepared space-time system for one [`SystemKey`].
+struct System {
+    key: SystemKey,
+    region: Region,
+    prepared: Prepared,
+    /// Per anchored unknown: `Some(j)` = target from key frame `j` (index
+    /// into the session's sorted key frames), `None` = rest.
+    anchor_source: Vec<Option<usize>>,
+    /// Rest points `X` of the unknowns.
+    rest: Vec<[f64; 4]>,
+}
+
+/// A space-time ARAP editing session on one sequence.
+///
+/// Shapes: unknown `(k, i)` for `k` in the window and `i` in the ROI; the
+/// result [`positions`](Self::positions) is `K x V` points, frame-major.
+pub struct ArapSession {
+    seq: Arc<MeshSequence>,
+    weights: ArapWeights,
+    options: ArapOptions,
+    roi: Option<Vec<u32>>,
+    window: (usize, usize),
+    key_frames: Vec<KeyFrame>,
+    system: Option<System>,
+    positions: Vec<Vec3>,
+}
+
+impl ArapSession {
+    /// A session on `seq` with the weights of its space-time operator
+    /// (cotangent dual, default quadrature, `beta = options.beta`).
+    pub fn new(seq: Arc<MeshSequence>, options: ArapOptions) -> Result<ArapSession> {
+        let lap = Laplacian::new(
+            seq,
+            &LaplacianOptions {
+                beta: options.beta,
+                ..LaplacianOptions::default()
+            },
+        )?;
+        ArapSession::with_laplacian(&lap, options)
+    }
+
+    /// A session using an existing operator's (clamped) weights; its beta
+    /// must equal `options.beta`.
+    pub fn with_laplacian(lap: &Laplacian, options: ArapOptions) -> Result<ArapSession> {
+        if lap.options().beta != options.beta {
+            return Err(Error::invalid_argument(format!(
+                "the operator was built with beta = {}, the options ask for beta = {}",
+                lap.options().beta,
+                options.beta
+            )));
+        }
+        ArapSession::with_weights(
+            lap.sequence().clone(),
+            ArapWeights::from_laplacian(lap)?,
+            options,
+        )
+    }
+
+    /// A session with given weights (they must match `seq`'s `K`, `V`, `E`).
+    pub fn with_weights(
+        seq: Arc<MeshSequence>,
+        weights: ArapWeights,
+        options: ArapOptions,
+    ) -> Result<ArapSession> {
+        let shape = (
+            seq.n_frames(),
+            seq.n_vertices(),
+            seq.connectivity().n_edges(),
+        );
+        if (weights.n_frames(), weights.n_vertices(), weights.n_edges()) != shape {
+            return Err(Error::new(
+                ErrorKind::DimensionMismatch,
+                format!("ARAP weights do not match the sequence (K, V, E) = {shape:?}"),
+            ));
+        }
+        check_options(&options)?;
+        Ok(ArapSession {
+            window: (0, seq.n_frames() - 1),
+            positions: seq.positions().to_vec(),
+            seq,
+            weights,
+            options,
+            roi: None,
+            key_frames: Vec::new(),
+            system: None,
+        })
+    }
+
+    /// The sequence being edited (the rest positions).
+    pub fn sequence(&self) -> &Arc<MeshSequence> {
+        &self.seq
+    }
+
+    /// The options.
+    pub fn options(&self) -> &ArapOptions {
+        &self.options
+    }
+
+    /// Replaces the options; `beta` must stay the same (the weights depend
+    /// on it: build a new session for another beta).
+    pub fn set_options(&mut self, options: ArapOptions) -> Result<()> {
+        if options.beta != self.options.beta {
+            return Err(Error::invalid_argument(
+                "beta cannot change within a session: its weights depend on it",
+            ));
+        }
+        check_options(&options)?;
+        self.options = options;
+        Ok(())
+    }
+
+    /// Sets the region of interest (`None`: all vertices). Vertices must be
+    /// distinct and `< V`.
+    pub fn set_region_of_interest(&mut self, vertices: Option<&[u32]>) -> Result<()> {
+        let region = Region::new(self.seq.connectivity(), vertices)?;
+        self.roi = vertices.map(|_| region.vertices);
+        Ok(())
+    }
+
+    /// Sets the frame window `[k0, k1]` (`k0 <= k1 < K`).
+    pub fn set_window(&mut self, k0: usize, k1: usize) -> Result<()> {
+        if k0 > k1 || k1 >= self.seq.n_frames() {
+            return Err(Error::invalid_argument(format!(
+                "window [{k0}, {k1}] is not inside the frames [0, {}]",
+                self.seq.n_frames() - 1
+            )));
+        }
+        self.window = (k0, k1);
+        Ok(())
+    }
+
+    /// Replaces all key frames (frames distinct and `< K`, handles `< V`,
+    /// whole frames of `V` finite points). Whether they lie in the window and
+    /// ROI is checked by [`deform`](Self::deform).
+    pub fn set_key_frames(&mut self, mut key_frames: Vec<KeyFrame>) -> Result<()> {
+        key_frames.sort_by_key(KeyFrame::frame);
+        if let Some(w) = key_frames.windows(2).find(|w| w[0].frame() == w[1].frame()) {
+            return Err(Error::invalid_argument(format!(
+                "frame {} is given as a key frame twice",
+                w[0].frame()
+            )));
+        }
+        for kf in &key_frames {
+            self.check_key_frame(kf)?;
+        }
+        self.key_frames = key_frames;
+        Ok(())
+    }
+
+    /// Adds (or replaces) the key frame of one frame.
+    pub fn add_key_frame(&mut self, key_frame: KeyFrame) -> Result<()> {
+        let mut all: Vec<KeyFrame> = self
+            .key_frames
+            .iter()
+            .filter(|k| k.frame() != key_frame.frame())
+            .cloned()
+            .collect();
+        all.push(key_frame);
+        self.set_key_frames(all)
+    }
+
+    /// Removes every key frame.
+    pub fn clear_key_frames(&mut self) {
+        self.key_frames.clear();
+    }
+
+    /// The key frames, sorted by frame.
+    pub fn key_frames(&self) -> &[KeyFrame] {
+        &self.key_frames
+    }
+
+    /// Restores the result to the rest sequence (ROI, window and key frames stay).
+    pub fn reset(&mut self) {
+        self.positions.copy_from_slice(self.seq.positions());
+    }
+
+    /// The current result, `K x V` points frame-major (the rest sequence
+    /// until the first [`deform`](Self::deform), and outside ROI x window).
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+
+    /// The `V` result points of frame `k`.
+    pub fn frame(&self, k: usize) -> &[Vec3] {
+        let v = self.seq.n_vertices();
+        &self.positions[k * v..(k + 1) * v]
+    }
+
+    /// Runs the deformation: edits handle key frames statically, (re)builds
+    /// and factorises the system if the ROI, window, key-frame set or anchor
+    /// options changed, then iterates. `progress` is called after every
+    /// iteration; returning `false` cancels with [`ErrorKind::Cancelled`]
+    /// (the previous result is kept and the session stays usable).
+    ///
+    /// Errors: key frames outside the window or handles outside the ROI
+    /// ([`ErrorKind::InvalidArgument`]), an unanchored region
+    /// ([`ErrorKind::Unanchored`]), factorisation failures.
+    pub fn deform(
+        &mut self,
+        progress: Option<&mut dyn FnMut(Progress) -> bool>,
+    ) -> Result<ArapStats> {
+        let key = self.system_key();
+        let mut factor_seconds = 0.0;
+        if self.system.as_ref().is_none_or(|s| s.key != key) {
+            self.system = None;
+            let system = self.build_system(key)?;
+            factor_seconds = system.prepared.factor_seconds;
+            self.system = Some(system);
+        }
+        let Some(system) = self.system.as_ref() else {
+            return Err(Error::new(ErrorKind::Internal, "ARAP system missing"));
+        };
+        let start = Instant::now();
+        let key_targets = self.key_frame_targets(&system.region)?;
+        let key_frame_seconds = start.elapsed().as_secs_f64();
+        let targets = self.anchor_targets(system, &key_targets);
+        let tolerance = match self.options.tolerance {
+            Some(t) => t,
+            None => DEFAULT_RELATIVE_TOLERANCE * self.seq.bounding_box_diagonal(),
+        };
+        let solved = match self.options.time {
+            TimeMode::Free => 0..4,
+            TimeMode::Fixed => 1..4,
+        };
+        let input = SolveInput {
+            rest: &system.rest,
+            targets: &targets,
+            solved,
+            spatial: 1..4,
+            tolerance,
+            max_iterations: self.options.max_iterations,
+        };
+        let (x, mut stats) = solve(&system.prepared, &input, progress)?;
+        stats.kappa = system.prepared.kappa();
+        stats.factor_seconds = factor_seconds;
+        stats.key_frame_seconds = key_frame_seconds;
+        stats.max_time_drift = store_result(
+            &self.seq,
+            self.options.beta,
+            system,
+            &x,
+            &mut self.positions,
+        );
+        Ok(stats)
+    }
+
+    fn check_key_frame(&self, kf: &KeyFrame) -> Result<()> {
+        let (n_frames, n_vertices) = (self.seq.n_frames(), self.seq.n_vertices());
+        if kf.frame() >= n_frames {
+            return Err(Error::invalid_argument(format!(
+                "key frame {} is out of range (K = {n_frames})",
+                kf.frame()
+            )));
+        }
+        let finite = |p: &[f64; 3]| p.iter().all(|c| c.is_finite());
+        match kf {
+            KeyFrame::Handles { handles, .. } => {
+                if let Some(&(v, p)) = handles
+                    .iter()
+                    .find(|(v, p)| *v as usize >= n_vertices || !finite(p))
+                {
+                    return Err(Error::invalid_argument(format!(
+                        "key frame {}: handle vertex {v} is out of range or its target {p:?} \
+                         is not finite",
+                        kf.frame()
+                    )));
+                }
+            }
+            KeyFrame::Frame { positions, .. } => {
+                if positions.len() != n_vertices {
+                    return Err(Error::new(
+                        ErrorKind::DimensionMismatch,
+                        format!(
+                            "key frame {}: {} positions, V = {n_vertices}",
+                            kf.frame(),
+                            positions.len()
+                        ),
+                    ));
+                }
+                if let Some(i) = positions.iter().position(|p| !finite(p)) {
+                    return Err(Error::invalid_argument(format!(
+                        "key frame {}: position of vertex {i} is not finite",
+                        kf.frame()
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn system_key(&self) -> SystemKey {
+        SystemKey {
+            roi: self.roi.clone(),
+            window: self.window,
+            key_frames: self.key_frames.iter().map(KeyFrame::frame).collect(),
+            anchor_roi_boundary: self.options.anchor_roi_boundary,
+            anchor_window_ends: self.options.anchor_window_ends,
+            kappa: self.options.kappa,
+        }
+    }
+
+    /// Graph over ROI x window, anchors, kappa, factorisation.
+    fn build_system(&self, key: SystemKey) -> Result<System> {
+        let conn = self.seq.connectivity();
+        let region = Region::new(conn, key.roi.as_deref())?;
+        let (k0, k1) = key.window;
+        if let Some(&k) = key.key_frames.iter().find(|&&k| k < k0 || k > k1) {
+            return Err(Error::invalid_argument(format!(
+                "key frame {k} is outside the window [{k0}, {k1}]"
+            )));
+        }
+        let nr = region.len();
+        let unknown = |k: usize, r: usize| ((k - k0) * nr + r) as u32;
+        let roi_edges = region.edges(conn);
+        let mut edges = Vec::new();
+        for k in k0..=k1 {
+            let w = self.weights.spatial(k);
+            edges.extend(
+                roi_edges
+                    .iter()
+                    .filter(|&&(_, _, e)| w[e] > 0.0)
+                    .map(|&(a, b, e)| (unknown(k, a as usize), unknown(k, b as usize), w[e])),
+            );
+            if k < k1 {
+                let wt = self.weights.temporal(k);
+                edges.extend(
+                    region
+                        .vertices
+                        .iter()
+                        .enumerate()
+                        .map(|(r, &i)| (unknown(k, r), unknown(k + 1, r), wt[i as usize])),
+                );
+            }
+        }
+        let graph = Graph::from_edges((k1 - k0 + 1) * nr, &edges);
+        let (anchors, anchor_source) = anchors(&region, &key, &self.options);
+        let kappa = match key.kappa {
+            Some(k) => k,
+            None => DEFAULT_KAPPA_SCALE * self.mean_diagonal(&region, key.window),
+        };
+        let describe =
+            |u: usize| format!("frame {} vertex {}", k0 + u / nr, region.vertices[u % nr]);
+        let prepared = Prepared::new(graph, anchors, kappa, &describe)?;
+        let root_beta = self.options.beta.sqrt();
+        let rest = (k0..=k1)
+            .flat_map(|k| {
+                let (t, frame) = (root_beta * self.seq.times()[k], self.seq.frame(k));
+                region.vertices.iter().map(move |&i| {
+                    let p = frame[i as usize];
+                    [t, p[0], p[1], p[2]]
+                })
+            })
+            .collect();
+        Ok(System {
+            key,
+            region,
+            prepared,
+            anchor_source,
+            rest,
+        })
+    }
+
+    /// Mean over ROI x window of the diagonal of the whole sequence's `-W+`.
+    fn mean_diagonal(&self, region: &Region, (k0, k1): (usize, usize)) -> f64 {
+        let conn = self.seq.connectivity();
+        let n_frames = self.seq.n_frames();
+        let mut total = 0.0;
+        let mut diag = vec![0.0; conn.n_vertices()];
+        for k in k0..=k1 {
+            diag.iter_mut().for_each(|d| *d = 0.0);
+            for (&[i, j], &w) in conn.edges().iter().zip(self.weights.spatial(k)) {
+                diag[i as usize] += w;
+                diag[j as usize] += w;
+            }
+            for &i in &region.vertices {
+                let i = i as usize;
+                let before = if k > 0 {
+                    self.weights.temporal(k - 1)[i]
+                } else {
+                    0.0
+                };
+                let after = if k + 1 < n_frames {
+                    self.weights.temporal(k)[i]
+                } else {
+                    0.0
+                };
+                total += diag[i] + before + after;
+            }
+        }
+        total / (region.len() * (k1 - k0 + 1)) as f64
+    }
+
+    /// The edited positions of every key frame's ROI vertices (`V` points
+    /// per key frame, in key-frame order; static ARAP for handle key frames).
+    fn key_frame_targets(&self, region: &Region) -> Result<Vec<Vec<Vec3>>> {
+        let conn = self.seq.connectivity();
+        let options = FrameEditOptions {
+            kappa: None,
+            tolerance: self.options.tolerance,
+            max_iterations: self.options.max_iterations,
+            anchor_roi_boundary: self.options.anchor_roi_boundary,
+        };
+        self.key_frames
+            .iter()
+            .map(|kf| match kf {
+                KeyFrame::Frame { positions, .. } => Ok(positions.clone()),
+                KeyFrame::Handles { frame, handles } => {
+                    let vertices: Vec<u32> = handles.iter().map(|h| h.0).collect();
+                    let targets: Vec<Vec3> = handles.iter().map(|h| h.1).collect();
+                    let roi = self.roi.as_ref().map(|_| region.vertices.as_slice());
+                    let editor =
+                        FrameEditor::new(conn, self.seq.frame(*frame), roi, &vertices, &options)
+                            .map_err(|e| {
+                                Error::new(e.kind(), format!("key frame {frame}: {}", e.message()))
+                            })?;
+                    Ok(editor.deform(&targets, None)?.0)
+                }
+            })
+            .collect()
+    }
+
+    /// The 4D target of every anchored unknown.
+    fn anchor_targets(&self, system: &System, key_targets: &[Vec<Vec3>]) -> Vec<[f64; 4]> {
+        let nr = system.region.len();
+        let (k0, _) = system.key.window;
+        let root_beta = self.options.beta.sqrt();
+        system
+            .prepared
+            .anchors()
+            .iter()
+            .zip(&system.anchor_source)
+            .map(|(&u, src)| {
+                let u = u as usize;
+                match src {
+                    None => system.rest[u],
+                    Some(j) => {
+                        let k = k0 + u / nr;
+                        let p = key_targets[*j][system.region.vertices[u % nr] as usize];
+                        [root_beta * self.seq.times()[k], p[0], p[1], p[2]]
+                    }
+                }
+            })
+            .collect()
+    }
+}
+
+/// Writes the spatial part of `x` into `positions` (rest elsewhere);
+/// returns the largest time drift in frame-time units.
+fn store_result(
+    seq: &MeshSequence,
+    beta: f64,
+    system: &System,
+    x: &[[f64; 4]],
+    positions: &mut [Vec3],
+) -> f64 {
+    let v = seq.n_vertices();
+    let nr = system.region.len();
+    let (k0, _) = system.key.window;
+    positions.copy_from_slice(seq.positions());
+    let mut drift = 0.0f64;
+    for (u, (xu, ru)) in x.iter().zip(&system.rest).enumerate() {
+        let (k, i) = (k0 + u / nr, system.region.vertices[u % nr] as usize);
+        positions[k * v + i] = [xu[1], xu[2], xu[3]];
+        drift = drift.max((xu[0] - ru[0]).abs());
+    }
+    drift / beta.sqrt()
+}
+
+/// Anchored unknowns (increasing) and, per anchor, its key frame (index
+/// into the sorted key frames) or `None` for rest: a key frame anchors all
+/// its ROI vertices; otherwise the window ends (option) anchor theirs and the
+/// ROI boundary (option) its own, in every frame.
+fn anchors(
+    region: &Region,
+    key: &SystemKey,
+    options: &ArapOptions,
+) -> (Vec<u32>, Vec<Option<usize>>) {
+    let (k0, k1) = key.window;
+    let nr = region.len();
+    let mut anchors = Vec::new();
+    let mut source = Vec::new();
+    for k in k0..=k1 {
+        let key_index = key.key_frames.iter().position(|&f| f == k);
+        let whole = key_index.is_some() || (options.anchor_window_ends && (k == k0 || k == k1));
+        for r in 0..nr {
+            if whole || (options.anchor_roi_boundary && region.boundary[r]) {
+                anchors.push(((k - k0) * nr + r) as u32);
+                source.push(key_index);
+            }
+        }
+    }
+    (anchors, source)
+}
+
+fn check_options(options: &ArapOptions) -> Result<()> {
+    if !(options.beta.is_finite() && options.beta > 0.0) {
+        return Err(Error::invalid_argument(format!(
+            "beta must be finite and > 0, got {}",
+            options.beta
+        )));
+    }
+    if let Some(k) = options.kappa
+        && !(k.is_finite() && k > 0.0)
+    {
+        return Err(Error::invalid_argument(format!(
+            "kappa must be finite and > 0, got {k}"
+        )));
+    }
+    if let Some(t) = options.tolerance {
+        check_tolerance(t)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,469 @@
+//! The alternating ARAP iteration (SPEC §6) on any weighted graph of points
+//! in R^D: the static key-frame editor uses it with D = 3 on one frame, the
+//! space-time session with D = 4 on the region of interest x window.
+//!
+//! Unknowns are `0..n`; the graph holds each edge in both directions with
+//! its (clamped, `>= 0`) weight. The system matrix `A = L + diag(kappa on
+//! anchors)` (`L` the graph Laplacian) is factorised once by
+//! [`crate::factor`] and reused by every global step, which is solved in
+//! increment form `X' <- X' + A^-1 r` with the residual `r` assembled edge by
+//! edge (SPEC §6), so that an unedited problem has `r = 0` exactly.
+
+use std::ops::Range;
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::rotation::{Mat, best_rotation, identity};
+use super::{ArapStats, Progress};
+use crate::error::{Error, ErrorKind, Result};
+use crate::factor::{Diagonal, Factor, FactorOptions, SystemSpec};
+use crate::sparse::{CsrMatrix, SparsityPattern};
+
+/// Unknowns per parallel chunk of the energy sum: fixed, so the sum's
+/// association (hence its bits) does not depend on the thread count.
+const SUM_CHUNK: usize = 4096;
+
+/// A symmetric weighted graph over `n` unknowns in CSR form: the neighbours
+/// of `a` are `neighbours[offsets[a]..offsets[a+1]]`, strictly increasing,
+/// with weights `weights[..]` (`w_ab = w_ba >= 0`).
+#[derive(Debug, Clone)]
+pub(crate) struct Graph {
+    pub offsets: Vec<usize>,
+    pub neighbours: Vec<u32>,
+    pub weights: Vec<f64>,
+}
+
+impl Graph {
+    /// Builds the graph from undirected edges `(a, b, w)` (`a != b`, each edge once).
+    pub fn from_edges(n: usize, edges: &[(u32, u32, f64)]) -> Graph {
+        let mut counts = vec![0usize; n + 1];
+        for &(a, b, _) in edges {
+            counts[a as usize + 1] += 1;
+            counts[b as usize + 1] += 1;
+        }
+        for i in 0..n {
+            counts[i + 1] += counts[i];
+        }
+        let mut fill = counts.clone();
+        let mut entries = vec![(0u32, 0.0f64); counts[n]];
+        for &(a, b, w) in edges {
+            entries[fill[a as usize]] = (b, w);
+            fill[a as usize] += 1;
+            entries[fill[b as usize]] = (a, w);
+            fill[b as usize] += 1;
+        }
+        for a in 0..n {
+            entries[counts[a]..counts[a + 1]].sort_by_key(|e| e.0);
+        }
+        Graph {
+            offsets: counts,
+            neighbours: entries.iter().map(|e| e.0).collect(),
+            weights: entries.iter().map(|e| e.1).collect(),
+        }
+    }
+
+    /// Number of unknowns.
+    pub fn n(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// `(neighbour, weight)` pairs of unknown `a`.
+    pub fn edges(&self, a: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let r = self.offsets[a]..self.offsets[a + 1];
+        self.neighbours[r.clone()]
+            .iter()
+            .zip(&self.weights[r])
+            .map(|(&b, &w)| (b as usize, w))
+    }
+
+    /// `-L` as a CSR matrix (the negative semi-definite stiffness the factor
+    /// module takes): off-diagonals `w_ab`, diagonal `-sum_b w_ab`.
+    fn negative_laplacian(&self) -> Result<CsrMatrix> {
+        let n = self.n();
+        let mut indptr = Vec::with_capacity(n + 1);
+        let mut indices = Vec::with_capacity(self.neighbours.len() + n);
+        let mut values = Vec::with_capacity(self.neighbours.len() + n);
+        indptr.push(0);
+        for a in 0..n {
+            // Row a in increasing column order: neighbours below a, the
+            // diagonal, neighbours above a.
+            let diag: f64 = self.edges(a).map(|(_, w)| -w).sum();
+            let mut diagonal_pending = true;
+            for (b, w) in self.edges(a) {
+                if diagonal_pending && b > a {
+                    indices.push(a as u32);
+                    values.push(diag);
+                    diagonal_pending = false;
+                }
+                indices.push(b as u32);
+                values.push(w);
+            }
+            if diagonal_pending {
+                indices.push(a as u32);
+                values.push(diag);
+            }
+            indptr.push(indices.len());
+        }
+        let pattern = SparsityPattern::new(n, indptr, indices)?;
+        CsrMatrix::new(std::sync::Arc::new(pattern), values)
+    }
+
+    /// Connected components over edges of positive weight: a component
+    /// label per unknown (labels `0..count`, in order of first unknown).
+    fn components(&self) -> Vec<u32> {
+        let n = self.n();
+        let mut label = vec![u32::MAX; n];
+        let mut next = 0;
+        let mut stack = Vec::new();
+        for start in 0..n {
+            if label[start] != u32::MAX {
+                continue;
+            }
+            label[start] = next;
+            stack.push(start);
+            while let Some(a) = stack.pop() {
+                for (b, w) in self.edges(a) {
+                    if w > 0.0 && label[b] == u32::MAX {
+                        label[b] = next;
+                        stack.push(b);
+                    }
+                }
+            }
+            next += 1;
+        }
+        label
+    }
+}
+
+/// A prepared ARAP problem: the graph, the anchored unknowns and the
+/// factorised system matrix. Targets and rest points are given per solve, so
+/// changing them needs no refactorisation.
+pub(crate) struct Prepared {
+    graph: Graph,
+    /// Anchored unknowns, strictly increasing.
+    anchors: Vec<u32>,
+    /// `kappa` per unknown (zero off the anchors).
+    penalty: Vec<f64>,
+    kappa: f64,
+    factor: Factor,
+    /// Wall-clock seconds of the factorisation.
+    pub factor_seconds: f64,
+}
+
+impl Prepared {
+    /// Checks that every component of `graph` has an anchor (else
+    /// [`ErrorKind::Unanchored`], the message naming one of its unknowns
+    /// through `describe`) and factorises `L + kappa diag(anchors)`.
+    pub fn new(
+        graph: Graph,
+        anchors: Vec<u32>,
+        kappa: f64,
+        describe: &dyn Fn(usize) -> String,
+    ) -> Result<Prepared> {
+        if !(kappa.is_finite() && kappa > 0.0) {
+            return Err(Error::invalid_argument(format!(
+                "kappa must be finite and > 0, got {kappa}"
+            )));
+        }
+        let n = graph.n();
+        let labels = graph.components();
+        let count = labels.iter().map(|&l| l as usize + 1).max().unwrap_or(0);
+        let mut anchored = vec![false; count];
+        for &a in &anchors {
+            anchored[labels[a as usize] as usize] = true;
+        }
+        if let Some(c) = anchored.iter().position(|&x| !x) {
+            let a = labels.iter().position(|&l| l as usize == c).unwrap_or(0);
+            return Err(Error::new(
+                ErrorKind::Unanchored,
+                format!(
+                    "nothing anchors the part of the region containing {} \
+                     ({} parts, {} anchored unknowns): add handles, a key frame \
+                     or window-end / ROI-boundary anchors",
+                    describe(a),
+                    count,
+                    anchors.len()
+                ),
+            ));
+        }
+        let mut penalty = vec![0.0; n];
+        for &a in &anchors {
+            penalty[a as usize] = kappa;
+        }
+        let start = Instant::now();
+        let stiffness = graph.negative_laplacian()?;
+        let mass = vec![0.0; n];
+        let weights = vec![kappa; anchors.len()];
+        let spec = SystemSpec {
+            stiffness: &stiffness,
+            mass: &mass,
+            alpha: 0.0,
+            diagonal: Diagonal::Sparse {
+                indices: &anchors,
+                weights: &weights,
+            },
+            free: None,
+            n_vertices: None,
+        };
+        let factor = Factor::new(&spec, &FactorOptions::default())?;
+        Ok(Prepared {
+            graph,
+            anchors,
+            penalty,
+            kappa,
+            factor,
+            factor_seconds: start.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// Number of unknowns.
+    pub fn n(&self) -> usize {
+        self.graph.n()
+    }
+
+    /// The anchored unknowns, strictly increasing.
+    pub fn anchors(&self) -> &[u32] {
+        &self.anchors
+    }
+
+    /// The penalty weight.
+    pub fn kappa(&self) -> f64 {
+        self.kappa
+    }
+}
+
+/// What one solve needs besides the prepared system.
+pub(crate) struct SolveInput<'a, const D: usize> {
+    /// Rest points `X`, `n` entries.
+    pub rest: &'a [[f64; D]],
+    /// A target per anchored unknown, in the order of [`Prepared::anchors`].
+    pub targets: &'a [[f64; D]],
+    /// The coordinates solved for (all `0..D`, or `1..4` with time fixed).
+    pub solved: Range<usize>,
+    /// The coordinates whose change is the stopping criterion (spatial ones).
+    pub spatial: Range<usize>,
+    /// Stop when the largest change of a spatial coordinate is below this.
+    pub tolerance: f64,
+    /// At most this many local/global iterations after the initial guess.
+    pub max_iterations: usize,
+}
+
+/// Runs the ARAP iteration: initial guess by one global solve with all
+/// `R = I`, then local/global steps until the stopping rule. Returns the
+/// deformed points (`n`) and the statistics (without the caller's own
+/// factorisation time, which [`Prepared::factor_seconds`] holds).
+pub(crate) fn solve<const D: usize>(
+    prep: &Prepared,
+    input: &SolveInput<D>,
+    mut progress: Option<&mut dyn FnMut(Progress) -> bool>,
+) -> Result<(Vec<[f64; D]>, ArapStats)> {
+    let n = prep.n();
+    if input.rest.len() != n || input.targets.len() != prep.anchors.len() {
+        return Err(Error::new(
+            ErrorKind::Internal,
+            "ARAP solve: rest points or targets do not match the prepared system",
+        ));
+    }
+    let mut target = vec![[0.0; D]; n];
+    for (&a, t) in prep.anchors.iter().zip(input.targets) {
+        target[a as usize] = *t;
+    }
+    let mut stats = ArapStats::default();
+    let mut x = input.rest.to_vec();
+    let mut rot: Vec<Mat<D>> = vec![identity(); n];
+    let mut warm: Vec<Mat<D>> = vec![identity(); n];
+    let mut rhs = vec![0.0; n * input.solved.len()];
+    let mut delta = vec![0.0; rhs.len()];
+    // Initial guess: R = I.
+    global_step(
+        prep, input, &target, &rot, &mut x, &mut rhs, &mut delta, &mut stats,
+    )?;
+    loop {
+        let start = Instant::now();
+        let energy = local_step(prep, input.rest, &x, &mut rot, &mut warm);
+        stats.local_seconds += start.elapsed().as_secs_f64();
+        let penalty = penalty(prep, &x, &target);
+        stats.energy.push(energy);
+        stats.objective.push(energy + penalty);
+        let done = stats.iterations >= input.max_iterations
+            || stats
+                .max_change
+                .last()
+                .is_some_and(|&c| c < input.tolerance);
+        if let Some(cb) = progress.as_deref_mut() {
+            let p = Progress {
+                iteration: stats.iterations,
+                energy,
+                objective: energy + penalty,
+                max_change: stats.max_change.last().copied().unwrap_or(f64::INFINITY),
+            };
+            if !cb(p) {
+                return Err(Error::new(
+                    ErrorKind::Cancelled,
+                    format!(
+                        "cancelled by the progress callback after {} iterations",
+                        stats.iterations
+                    ),
+                ));
+            }
+        }
+        if done {
+            break;
+        }
+        global_step(
+            prep, input, &target, &rot, &mut x, &mut rhs, &mut delta, &mut stats,
+        )?;
+        stats.iterations += 1;
+    }
+    stats.converged = stats
+        .max_change
+        .last()
+        .is_some_and(|&c| c < input.tolerance);
+    stats.constraint_residual = prep
+        .anchors
+        .iter()
+        .map(|&a| {
+            let a = a as usize;
+            input
+                .spatial
+                .clone()
+                .map(|c| (x[a][c] - target[a][c]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .fold(0.0, f64::max);
+    Ok((x, stats))
+}
+
+/// `X' <- X' + A^-1 r` on the solved columns, `r` assembled edge by edge
+/// from the current rotations. Records the largest spatial change.
+#[allow(clippy::too_many_arguments)]
+fn global_step<const D: usize>(
+    prep: &Prepared,
+    input: &SolveInput<D>,
+    target: &[[f64; D]],
+    rot: &[Mat<D>],
+    x: &mut [[f64; D]],
+    rhs: &mut [f64],
+    delta: &mut [f64],
+    stats: &mut ArapStats,
+) -> Result<()> {
+    let start = Instant::now();
+    let n = prep.n();
+    let residual: Vec<[f64; D]> = (0..n)
+        .into_par_iter()
+        .map(|a| residual_at(prep, input.rest, x, rot, target, a))
+        .collect();
+    let cols = input.solved.clone();
+    for (k, c) in cols.clone().enumerate() {
+        for (r, res) in rhs[k * n..(k + 1) * n].iter_mut().zip(&residual) {
+            *r = res[c];
+        }
+    }
+    prep.factor.solve_into(rhs, delta, cols.len())?;
+    let mut change = 0.0f64;
+    for (k, c) in cols.enumerate() {
+        let spatial = input.spatial.contains(&c);
+        for (xa, d) in x.iter_mut().zip(&delta[k * n..(k + 1) * n]) {
+            xa[c] += d;
+            if spatial {
+                change = change.max(d.abs());
+            }
+        }
+    }
+    stats.max_change.push(change);
+    stats.global_seconds += start.elapsed().as_secs_f64();
+    Ok(())
+}
+
+/// `r_a = sum_b w_ab [ (R_a + R_b)/2 (X_a - X_b) - (X'_a - X'_b) ] + kappa_a (x_a - X'_a)`.
+#[inline]
+fn residual_at<const D: usize>(
+    prep: &Prepared,
+    rest: &[[f64; D]],
+    x: &[[f64; D]],
+    rot: &[Mat<D>],
+    target: &[[f64; D]],
+    a: usize,
+) -> [f64; D] {
+    let mut r = [0.0; D];
+    for (b, w) in prep.graph.edges(a) {
+        let e: [f64; D] = std::array::from_fn(|c| rest[a][c] - rest[b][c]);
+        for (c, rc) in r.iter_mut().enumerate() {
+            let mut re = 0.0;
+            for (d, ed) in e.iter().enumerate() {
+                re += (rot[a][c][d] + rot[b][c][d]) * ed;
+            }
+            *rc += w * (0.5 * re - (x[a][c] - x[b][c]));
+        }
+    }
+    let k = prep.penalty[a];
+    if k > 0.0 {
+        for (c, rc) in r.iter_mut().enumerate() {
+            *rc += k * (target[a][c] - x[a][c]);
+        }
+    }
+    r
+}
+
+/// Fits every rotation to the current points (in parallel, each from its
+/// warm start) and returns the energy `E(X', R_old)` of the rotations it
+/// replaces (the objective reached by the previous global step).
+fn local_step<const D: usize>(
+    prep: &Prepared,
+    rest: &[[f64; D]],
+    x: &[[f64; D]],
+    rot: &mut [Mat<D>],
+    warm: &mut [Mat<D>],
+) -> f64 {
+    let energies: Vec<f64> = rot
+        .par_iter_mut()
+        .zip(warm.par_iter_mut())
+        .enumerate()
+        .map(|(a, (ra, wa))| {
+            let mut s = [[0.0; D]; D];
+            let mut energy = 0.0;
+            for (b, w) in prep.graph.edges(a) {
+                let e: [f64; D] = std::array::from_fn(|c| rest[a][c] - rest[b][c]);
+                let ep: [f64; D] = std::array::from_fn(|c| x[a][c] - x[b][c]);
+                for c in 0..D {
+                    let re: f64 = (0..D).map(|d| ra[c][d] * e[d]).sum();
+                    energy += w * (ep[c] - re).powi(2);
+                    for d in 0..D {
+                        s[c][d] += w * e[c] * ep[d];
+                    }
+                }
+            }
+            *ra = best_rotation(&s, wa);
+            energy
+        })
+        .collect();
+    deterministic_sum(&energies)
+}
+
+/// The soft-constraint penalty `2 kappa sum |X'_a - x_a|^2`: with it, the
+/// global step minimises exactly `E + penalty` (the gradient of `E` is
+/// `4 (L X' - b)`), so this sum is what never increases.
+fn penalty<const D: usize>(prep: &Prepared, x: &[[f64; D]], target: &[[f64; D]]) -> f64 {
+    let terms: Vec<f64> = prep
+        .anchors
+        .iter()
+        .map(|&a| {
+            let a = a as usize;
+            (0..D)
+                .map(|c| (x[a][c] - target[a][c]).powi(2))
+                .sum::<f64>()
+        })
+        .collect();
+    2.0 * prep.kappa * deterministic_sum(&terms)
+}
+
+/// A sum whose association depends only on the length (fixed chunks).
+fn deterministic_sum(x: &[f64]) -> f64 {
+    let partial: Vec<f64> = x
+        .par_chunks(SUM_CHUNK)
+        .map(|c| c.iter().sum::<f64>())
+        .collect();
+    partial.iter().sum()
+}
