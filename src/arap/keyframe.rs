@@ -132,7 +132,7 @@ impl FrameEditor {
             None => DEFAULT_KAPPA_SCALE * mean_diagonal(conn, &weights, &region),
         };
         let describe = |r: usize| format!("vertex {}", region.vertices[r]);
-        let prepared = Prepared::new(graph, anchors, kappa, &describe)?;
+        let prepared = Prepared::new(graph, anchors, kappa, None, &describe)?;
         let tolerance = options.tolerance.unwrap_or_else(|| {
             let (lo, hi) = geometry::bounding_box(rest);
             DEFAULT_RELATIVE_TOLERANCE * geometry::norm(geometry::sub(hi, lo))

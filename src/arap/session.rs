@@ -456,7 +456,7 @@ impl ArapSession {
         };
         let describe =
             |u: usize| format!("frame {} vertex {}", k0 + u / nr, region.vertices[u % nr]);
-        let prepared = Prepared::new(graph, anchors, kappa, &describe)?;
+        let prepared = Prepared::new(graph, anchors, kappa, Some(nr), &describe)?;
         let root_beta = self.options.beta.sqrt();
         let rest = (k0..=k1)
             .flat_map(|k| {

@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use super::rotation::{Mat, best_rotation, identity};
 use super::{ArapStats, Progress};
 use crate::error::{Error, ErrorKind, Result};
-use crate::factor::{Diagonal, Factor, FactorOptions, SystemSpec};
+use crate::factor::{Diagonal, Factor, FactorOptions, Ordering, SystemSpec};
 use crate::sparse::{CsrMatrix, SparsityPattern};
 
 /// Unknowns per parallel chunk of the energy sum: fixed, so the sum's
@@ -155,10 +155,16 @@ impl Prepared {
     /// Checks that every component of `graph` has an anchor (else
     /// [`ErrorKind::Unanchored`], the message naming one of its unknowns
     /// through `describe`) and factorises `L + kappa diag(anchors)`.
+    ///
+    /// `frame_size`: `Some(m)` when the unknowns are frame-major blocks of
+    /// `m` (space-time): the fill-reducing ordering is then computed on one
+    /// frame's graph ([`Ordering::MetisFrameGraph`]), which measured about
+    /// half the factorisation time of a full METIS ordering at 190k unknowns.
     pub fn new(
         graph: Graph,
         anchors: Vec<u32>,
         kappa: f64,
+        frame_size: Option<usize>,
         describe: &dyn Fn(usize) -> String,
     ) -> Result<Prepared> {
         if !(kappa.is_finite() && kappa > 0.0) {
@@ -204,9 +210,16 @@ impl Prepared {
                 weights: &weights,
             },
             free: None,
-            n_vertices: None,
+            n_vertices: frame_size,
         };
-        let factor = Factor::new(&spec, &FactorOptions::default())?;
+        let options = FactorOptions {
+            ordering: match frame_size {
+                Some(_) => Ordering::MetisFrameGraph,
+                None => FactorOptions::default().ordering,
+            },
+            ..FactorOptions::default()
+        };
+        let factor = Factor::new(&spec, &options)?;
         Ok(Prepared {
             graph,
             anchors,
