@@ -39,6 +39,16 @@
 #define MESHSEQ_ABI_VERSION 1
 
 /**
+ * The time coordinate is solved with the others, then discarded (default, the paper's).
+ */
+#define MESHSEQ_TIME_FREE 0
+
+/**
+ * The time coordinate is held at its rest value; three columns are solved.
+ */
+#define MESHSEQ_TIME_FIXED 1
+
+/**
  * METIS nested dissection of the system's graph (default).
  */
 #define MESHSEQ_ORDERING_METIS 0
@@ -110,6 +120,12 @@
 #define MESHSEQ_DEGENERATE_SKIP 1
 
 /**
+ * A space-time ARAP editing session (opaque). One thread at a time; different
+ * sessions may run concurrently.
+ */
+typedef struct meshseq_arap meshseq_arap;
+
+/**
  * A numeric Cholesky factorisation (opaque, immutable; solves may run
  * concurrently from any number of threads).
  */
@@ -131,6 +147,132 @@ typedef struct meshseq_sequence meshseq_sequence;
  * meshseq_last_error_message().
  */
 typedef int32_t meshseq_status;
+
+/**
+ * Options of an editing session. Initialise with meshseq_arap_options_default().
+ */
+typedef struct meshseq_arap_options {
+    /**
+     * `sizeof(meshseq_arap_options)`, set by meshseq_arap_options_default().
+     */
+    size_t struct_size;
+    /**
+     * Time scale of the metric diag(beta, 1, 1, 1), finite and > 0 (default 1).
+     */
+    double beta;
+    /**
+     * Soft-constraint weight; 0 (default): 1e5 times the mean diagonal of -W+ over the solved unknowns.
+     */
+    double kappa;
+    /**
+     * Stop when no coordinate changes by more than this between iterations (same unit as the
+     * positions); 0 (default): 1e-3 times the rest bounding-box diagonal.
+     */
+    double tolerance;
+    /**
+     * Iteration limit after the initial guess (default 50).
+     */
+    uint32_t max_iterations;
+    /**
+     * 1 (default): anchor ROI vertices next to a vertex outside the ROI, in every window frame.
+     */
+    uint32_t anchor_roi_boundary;
+    /**
+     * 1 (default): anchor all ROI vertices of the window's first and last frames; 0 lets an
+     * edit propagate through the whole window.
+     */
+    uint32_t anchor_window_ends;
+    /**
+     * MESHSEQ_TIME_FREE (default) or MESHSEQ_TIME_FIXED.
+     */
+    uint32_t time_mode;
+} meshseq_arap_options;
+
+/**
+ * Passed to the progress callback after every iteration.
+ */
+typedef struct meshseq_arap_progress {
+    /**
+     * Iterations done after the initial guess.
+     */
+    size_t iteration;
+    /**
+     * ARAP energy E of the current result.
+     */
+    double energy;
+    /**
+     * Penalised objective (E plus the soft-constraint penalty; never increases).
+     */
+    double objective;
+    /**
+     * Largest coordinate change of the last iteration.
+     */
+    double max_change;
+} meshseq_arap_progress;
+
+/**
+ * Progress callback: return 0 to go on, any other value to cancel (the call
+ * then returns MESHSEQ_ERR_CANCELLED and the session keeps its previous
+ * result). It is called sequentially while meshseq_arap_deform() runs, from
+ * one of the library's worker threads, and must not unwind (no C++ throw).
+ */
+typedef int32_t (*meshseq_progress_fn)(void *user_data,
+                                       const struct meshseq_arap_progress *progress);
+
+/**
+ * What meshseq_arap_deform() did. Initialise `struct_size` (e.g. with
+ * `sizeof`) before passing it.
+ */
+typedef struct meshseq_arap_stats {
+    /**
+     * `sizeof(meshseq_arap_stats)`, set by the caller.
+     */
+    size_t struct_size;
+    /**
+     * Iterations after the initial guess.
+     */
+    size_t iterations;
+    /**
+     * 1 when the tolerance (not the iteration limit) stopped it.
+     */
+    uint32_t converged;
+    /**
+     * Final ARAP energy E.
+     */
+    double energy;
+    /**
+     * Final penalised objective.
+     */
+    double objective;
+    /**
+     * Largest distance of an anchored point from its target.
+     */
+    double constraint_residual;
+    /**
+     * Largest drift of a time coordinate, in frame-time units (free time mode).
+     */
+    double max_time_drift;
+    /**
+     * The soft-constraint weight used.
+     */
+    double kappa;
+    /**
+     * Seconds building and factorising the system (0 when reused).
+     */
+    double factor_seconds;
+    /**
+     * Seconds in local steps.
+     */
+    double local_seconds;
+    /**
+     * Seconds in global steps.
+     */
+    double global_seconds;
+    /**
+     * Seconds in static key-frame edits.
+     */
+    double key_frame_seconds;
+} meshseq_arap_stats;
 
 /**
  * Options of meshseq_factor_new(). Initialise with meshseq_factor_options_default().
@@ -467,6 +609,174 @@ meshseq_status meshseq_set_num_threads(size_t n);
  * @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
  */
 meshseq_status meshseq_get_num_threads(size_t *out);
+
+/**
+ * Fills `opts` with the defaults. @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_arap_options_default(struct meshseq_arap_options *opts);
+
+/**
+ * Starts a session on a sequence; it builds its own Laplacian (cotangent
+ * dual, default quadrature, `opts->beta`). ROI: all vertices; window: all
+ * frames; no key frames.
+ *
+ * @param sequence The rest sequence (borrowed for the call; the session keeps what it needs).
+ * @param opts     Options, or NULL for the defaults.
+ * @param out      Out: the session (release with meshseq_arap_free()). Written only on success.
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (an option, named), MESHSEQ_ERR_NULL_ARGUMENT,
+ *         or an error of meshseq_laplacian_new().
+ */
+meshseq_status meshseq_arap_new(const struct meshseq_sequence *sequence,
+                                const struct meshseq_arap_options *opts,
+                                struct meshseq_arap **out);
+
+/**
+ * Starts a session on an existing Laplacian's sequence and (clamped) weights;
+ * `opts->beta` must equal the Laplacian's beta.
+ *
+ * @param laplacian The operator (borrowed for the call).
+ * @param opts      Options, or NULL for the defaults (then beta must be 1).
+ * @param out       Out: the session. Written only on success.
+ * @return As meshseq_arap_new(); MESHSEQ_ERR_INVALID_ARGUMENT when the betas differ.
+ */
+meshseq_status meshseq_arap_new_with_laplacian(const struct meshseq_laplacian *laplacian,
+                                               const struct meshseq_arap_options *opts,
+                                               struct meshseq_arap **out);
+
+/**
+ * Releases a session. NULL is a no-op.
+ */
+void meshseq_arap_free(struct meshseq_arap *session);
+
+/**
+ * Replaces the options (beta must stay the one the session was made with).
+ * Takes effect at the next meshseq_arap_deform().
+ *
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (nothing changed) or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_arap_set_options(struct meshseq_arap *session,
+                                        const struct meshseq_arap_options *opts);
+
+/**
+ * Sets the region of interest: the vertices that may move (the others keep
+ * their rest positions in every frame).
+ *
+ * @param vertices #n_vertices distinct vertex indices < V, or NULL for all vertices.
+ * @param n_vertices Their number (ignored when `vertices` is NULL).
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (a repeated or out-of-range vertex, named;
+ *         nothing changed) or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_arap_set_region_of_interest(struct meshseq_arap *session,
+                                                   const uint32_t *vertices,
+                                                   size_t n_vertices);
+
+/**
+ * Sets the frame window [k0, k1] that is solved (the other frames keep their
+ * rest positions).
+ *
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (k0 > k1 or k1 >= K; nothing changed).
+ */
+meshseq_status meshseq_arap_set_window(struct meshseq_arap *session,
+                                       size_t k0,
+                                       size_t k1);
+
+/**
+ * Adds (or replaces) the key frame `frame` given as handles: the session
+ * runs a static ARAP on that frame moving each handle to its target, then
+ * anchors the edited frame.
+ *
+ * @param frame     Frame index < K (inside the window at deform time).
+ * @param vertices  #n_handles distinct ROI vertex indices.
+ * @param targets   #n_handles*3 doubles, the target positions.
+ * @param n_handles Number of handles (>= 1).
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (named; nothing changed) or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_arap_add_key_frame_handles(struct meshseq_arap *session,
+                                                  size_t frame,
+                                                  const uint32_t *vertices,
+                                                  const double *targets,
+                                                  size_t n_handles);
+
+/**
+ * Adds (or replaces) the key frame `frame` given as the whole edited frame
+ * (from any tool); its ROI vertices are anchored.
+ *
+ * @param frame     Frame index < K.
+ * @param positions #V*3 doubles (borrowed for the call).
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (named; nothing changed) or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_arap_add_key_frame_positions_f64(struct meshseq_arap *session,
+                                                        size_t frame,
+                                                        const double *positions);
+
+/**
+ * As meshseq_arap_add_key_frame_positions_f64() with #V*3 floats.
+ */
+meshseq_status meshseq_arap_add_key_frame_positions_f32(struct meshseq_arap *session,
+                                                        size_t frame,
+                                                        const float *positions);
+
+/**
+ * Removes every key frame. @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_arap_clear_key_frames(struct meshseq_arap *session);
+
+/**
+ * Restores the result to the rest sequence (ROI, window, key frames stay).
+ * @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_arap_reset(struct meshseq_arap *session);
+
+/**
+ * Runs the edit: static key-frame edits, (re)factorisation when the ROI,
+ * window, key frames or anchors changed, then local/global iterations until
+ * the tolerance or the iteration limit.
+ *
+ * @param session   The session (one thread at a time).
+ * @param progress  Called after every iteration, or NULL.
+ * @param user_data Passed to `progress` as is.
+ * @param stats     Out (may be NULL): what the run did; its struct_size must be set by the caller.
+ * @return MESHSEQ_OK; MESHSEQ_ERR_CANCELLED (the callback asked; the previous result is kept);
+ *         MESHSEQ_ERR_UNANCHORED (nothing anchors part of the region); MESHSEQ_ERR_INVALID_ARGUMENT
+ *         (a key frame outside the window, a handle outside the ROI, no key frame); factorisation errors.
+ */
+meshseq_status meshseq_arap_deform(struct meshseq_arap *session,
+                                   meshseq_progress_fn progress,
+                                   void *user_data,
+                                   struct meshseq_arap_stats *stats);
+
+/**
+ * Copies the energy and penalised objective after each global step of the
+ * last deformation (iterations + 1 values each: the initial guess first).
+ *
+ * @param energy    Out (may be NULL): `capacity` doubles.
+ * @param objective Out (may be NULL): `capacity` doubles.
+ * @param capacity  Capacity of each buffer.
+ * @param count     Out (may be NULL): the number of values (0 before the first deformation).
+ * @return MESHSEQ_OK or MESHSEQ_ERR_BUFFER_TOO_SMALL (nothing written but `count`).
+ */
+meshseq_status meshseq_arap_history(const struct meshseq_arap *session,
+                                    double *energy,
+                                    double *objective,
+                                    size_t capacity,
+                                    size_t *count);
+
+/**
+ * Copies the current result: #K*V*3 doubles, frame-major (the rest sequence
+ * before the first deformation and outside ROI x window).
+ *
+ * @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL (nothing written) or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_arap_positions_f64(const struct meshseq_arap *session,
+                                          double *out,
+                                          size_t capacity);
+
+/**
+ * As meshseq_arap_positions_f64() with #K*V*3 floats (rounded).
+ */
+meshseq_status meshseq_arap_positions_f32(const struct meshseq_arap *session,
+                                          float *out,
+                                          size_t capacity);
 
 /**
  * Fills `opts` with the defaults. @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.

@@ -12,18 +12,33 @@
 
 #![deny(unsafe_op_in_unsafe_fn)]
 
+// Every module but `ffi` is marked `cbindgen:ignore`: the C header is
+// generated from `ffi` alone, so core items never leak into it.
+
+/// cbindgen:ignore
 pub mod arap;
+/// cbindgen:ignore
 pub mod connectivity;
+/// cbindgen:ignore
 pub mod duals;
+/// cbindgen:ignore
 pub mod error;
+/// cbindgen:ignore
 pub mod factor;
 pub mod ffi;
+/// cbindgen:ignore
 pub mod geometry;
+/// cbindgen:ignore
 pub mod io;
+/// cbindgen:ignore
 pub mod operator;
+/// cbindgen:ignore
 pub mod quadrature;
+/// cbindgen:ignore
 pub mod sequence;
+/// cbindgen:ignore
 pub mod sparse;
+/// cbindgen:ignore
 pub mod synthetic;
 
 pub use duals::SpatialDual;

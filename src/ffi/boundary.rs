@@ -29,6 +29,10 @@ impl<T> Handle<T> {
     pub(crate) fn get(&self) -> &T {
         &self.value
     }
+
+    pub(crate) fn get_mut(&mut self) -> &mut T {
+        &mut self.value
+    }
 }
 
 /// Access to the [`Handle`] inside an opaque C handle type.
@@ -37,6 +41,11 @@ pub(crate) trait Opaque {
     /// The handle's name in messages ("sequence", "laplacian", ...).
     const NAME: &'static str;
     fn handle(&self) -> &Handle<Self::Inner>;
+}
+
+/// Mutable access, for handles used by one thread at a time (sessions).
+pub(crate) trait OpaqueMut: Opaque {
+    fn handle_mut(&mut self) -> &mut Handle<Self::Inner>;
 }
 
 thread_local! {
@@ -111,6 +120,45 @@ pub(crate) fn call_on<H: Opaque>(
     match catch_unwind(AssertUnwindSafe(|| {
         fault_point(entry);
         body(handle.get())
+    })) {
+        Ok(Ok(())) => MESHSEQ_OK,
+        Ok(Err(e)) => fail(&e),
+        Err(payload) => {
+            handle.poisoned.store(true, Ordering::Release);
+            last_error::set_message(&format!(
+                "internal error in {entry}: {}; the {} is now poisoned",
+                panic_text(&*payload),
+                H::NAME
+            ));
+            MESHSEQ_ERR_INTERNAL
+        }
+    }
+}
+
+/// As [`call_on`] for calls that change the handle (`ptr` is `*mut`): the
+/// caller guarantees no other thread uses the handle during the call.
+pub(crate) fn call_on_mut<H: OpaqueMut>(
+    entry: &'static str,
+    ptr: *mut H,
+    body: impl FnOnce(&mut H::Inner) -> Result<()>,
+) -> meshseq_status {
+    // SAFETY: the caller passes NULL or a live pointer from this library's
+    // constructor for `H`, used by this thread alone during the call (the
+    // documented threading contract of mutable handles).
+    let Some(h) = (unsafe { ptr.as_mut() }) else {
+        return null_argument(entry, H::NAME);
+    };
+    let handle = h.handle_mut();
+    if handle.poisoned.load(Ordering::Acquire) {
+        last_error::set_message(&format!(
+            "{entry}: the {} was poisoned by an earlier internal error",
+            H::NAME
+        ));
+        return MESHSEQ_ERR_POISONED;
+    }
+    match catch_unwind(AssertUnwindSafe(|| {
+        fault_point(entry);
+        body(handle.get_mut())
     })) {
         Ok(Ok(())) => MESHSEQ_OK,
         Ok(Err(e)) => fail(&e),

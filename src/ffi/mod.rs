@@ -6,6 +6,7 @@
 //! `MESHSEQ_ERR_INTERNAL` and poison the handle involved.
 #![allow(non_camel_case_types)]
 
+pub mod arap;
 mod boundary;
 pub mod factor;
 pub mod laplacian;

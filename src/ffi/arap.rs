@@ -1,0 +1,572 @@
+//! `meshseq_arap`: a space-time ARAP editing session (SPEC §6).
+
+use std::ffi::c_void;
+
+use super::boundary::{Handle, Opaque, OpaqueMut, call, call_on, call_on_mut, null};
+use super::laplacian::meshseq_laplacian;
+use super::raw;
+use super::sequence::meshseq_sequence;
+use super::status::meshseq_status;
+use crate::arap::{
+    ArapOptions, ArapSession, ArapStats, DEFAULT_MAX_ITERATIONS, KeyFrame, Progress, TimeMode,
+};
+use crate::error::{Error, Result, checked_mul};
+use crate::geometry::Vec3;
+
+/// The time coordinate is solved with the others, then discarded (default, the paper's).
+pub const MESHSEQ_TIME_FREE: u32 = 0;
+/// The time coordinate is held at its rest value; three columns are solved.
+pub const MESHSEQ_TIME_FIXED: u32 = 1;
+
+/// Options of an editing session. Initialise with meshseq_arap_options_default().
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct meshseq_arap_options {
+    /// `sizeof(meshseq_arap_options)`, set by meshseq_arap_options_default().
+    pub struct_size: usize,
+    /// Time scale of the metric diag(beta, 1, 1, 1), finite and > 0 (default 1).
+    pub beta: f64,
+    /// Soft-constraint weight; 0 (default): 1e5 times the mean diagonal of -W+ over the solved unknowns.
+    pub kappa: f64,
+    /// Stop when no coordinate changes by more than this between iterations (same unit as the
+    /// positions); 0 (default): 1e-3 times the rest bounding-box diagonal.
+    pub tolerance: f64,
+    /// Iteration limit after the initial guess (default 50).
+    pub max_iterations: u32,
+    /// 1 (default): anchor ROI vertices next to a vertex outside the ROI, in every window frame.
+    pub anchor_roi_boundary: u32,
+    /// 1 (default): anchor all ROI vertices of the window's first and last frames; 0 lets an
+    /// edit propagate through the whole window.
+    pub anchor_window_ends: u32,
+    /// MESHSEQ_TIME_FREE (default) or MESHSEQ_TIME_FIXED.
+    pub time_mode: u32,
+}
+
+impl Default for meshseq_arap_options {
+    fn default() -> Self {
+        meshseq_arap_options {
+            struct_size: std::mem::size_of::<Self>(),
+            beta: 1.0,
+            kappa: 0.0,
+            tolerance: 0.0,
+            max_iterations: DEFAULT_MAX_ITERATIONS as u32,
+            anchor_roi_boundary: 1,
+            anchor_window_ends: 1,
+            time_mode: MESHSEQ_TIME_FREE,
+        }
+    }
+}
+
+fn flag(name: &str, v: u32) -> Result<bool> {
+    match v {
+        0 => Ok(false),
+        1 => Ok(true),
+        other => Err(Error::invalid_argument(format!(
+            "options.{name} is {other}; expected 0 or 1"
+        ))),
+    }
+}
+
+fn positive_or_default(name: &str, v: f64) -> Result<Option<f64>> {
+    if v == 0.0 {
+        Ok(None)
+    } else if v.is_finite() && v > 0.0 {
+        Ok(Some(v))
+    } else {
+        Err(Error::invalid_argument(format!(
+            "options.{name} is {v}; expected 0 (default) or a finite value > 0"
+        )))
+    }
+}
+
+impl meshseq_arap_options {
+    fn to_rust(self) -> Result<ArapOptions> {
+        let time = match self.time_mode {
+            MESHSEQ_TIME_FREE => TimeMode::Free,
+            MESHSEQ_TIME_FIXED => TimeMode::Fixed,
+            other => {
+                return Err(Error::invalid_argument(format!(
+                    "options.time_mode is {other}, not one of MESHSEQ_TIME_*"
+                )));
+            }
+        };
+        Ok(ArapOptions {
+            beta: self.beta,
+            kappa: positive_or_default("kappa", self.kappa)?,
+            tolerance: positive_or_default("tolerance", self.tolerance)?,
+            max_iterations: self.max_iterations as usize,
+            anchor_roi_boundary: flag("anchor_roi_boundary", self.anchor_roi_boundary)?,
+            anchor_window_ends: flag("anchor_window_ends", self.anchor_window_ends)?,
+            time,
+        })
+    }
+}
+
+/// Passed to the progress callback after every iteration.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct meshseq_arap_progress {
+    /// Iterations done after the initial guess.
+    pub iteration: usize,
+    /// ARAP energy E of the current result.
+    pub energy: f64,
+    /// Penalised objective (E plus the soft-constraint penalty; never increases).
+    pub objective: f64,
+    /// Largest coordinate change of the last iteration.
+    pub max_change: f64,
+}
+
+/// Progress callback: return 0 to go on, any other value to cancel (the call
+/// then returns MESHSEQ_ERR_CANCELLED and the session keeps its previous
+/// result). It is called sequentially while meshseq_arap_deform() runs, from
+/// one of the library's worker threads, and must not unwind (no C++ throw).
+pub type meshseq_progress_fn = Option<
+    unsafe extern "C" fn(user_data: *mut c_void, progress: *const meshseq_arap_progress) -> i32,
+>;
+
+/// What meshseq_arap_deform() did. Initialise `struct_size` (e.g. with
+/// `sizeof`) before passing it.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct meshseq_arap_stats {
+    /// `sizeof(meshseq_arap_stats)`, set by the caller.
+    pub struct_size: usize,
+    /// Iterations after the initial guess.
+    pub iterations: usize,
+    /// 1 when the tolerance (not the iteration limit) stopped it.
+    pub converged: u32,
+    /// Final ARAP energy E.
+    pub energy: f64,
+    /// Final penalised objective.
+    pub objective: f64,
+    /// Largest distance of an anchored point from its target.
+    pub constraint_residual: f64,
+    /// Largest drift of a time coordinate, in frame-time units (free time mode).
+    pub max_time_drift: f64,
+    /// The soft-constraint weight used.
+    pub kappa: f64,
+    /// Seconds building and factorising the system (0 when reused).
+    pub factor_seconds: f64,
+    /// Seconds in local steps.
+    pub local_seconds: f64,
+    /// Seconds in global steps.
+    pub global_seconds: f64,
+    /// Seconds in static key-frame edits.
+    pub key_frame_seconds: f64,
+}
+
+/// The caller's opaque callback argument, carried to the worker thread that
+/// runs the deformation.
+#[derive(Clone, Copy)]
+struct UserData(*mut c_void);
+
+// SAFETY: the library never dereferences the pointer; it only hands it back
+// to the caller's callback, which the documentation says may run on a
+// library worker thread.
+unsafe impl Send for UserData {}
+
+impl UserData {
+    fn get(self) -> *mut c_void {
+        self.0
+    }
+}
+
+/// The session and the history of its last deformation.
+pub(crate) struct ArapState {
+    session: ArapSession,
+    last: Option<ArapStats>,
+}
+
+/// A space-time ARAP editing session (opaque). One thread at a time; different
+/// sessions may run concurrently.
+pub struct meshseq_arap {
+    inner: Handle<ArapState>,
+}
+
+impl Opaque for meshseq_arap {
+    type Inner = ArapState;
+    const NAME: &'static str = "arap session";
+    fn handle(&self) -> &Handle<ArapState> {
+        &self.inner
+    }
+}
+
+impl OpaqueMut for meshseq_arap {
+    fn handle_mut(&mut self) -> &mut Handle<ArapState> {
+        &mut self.inner
+    }
+}
+
+fn boxed(session: ArapSession) -> *mut meshseq_arap {
+    Box::into_raw(Box::new(meshseq_arap {
+        inner: Handle::new(ArapState {
+            session,
+            last: None,
+        }),
+    }))
+}
+
+/// Fills `opts` with the defaults. @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_options_default(opts: *mut meshseq_arap_options) -> meshseq_status {
+    call("meshseq_arap_options_default", || {
+        raw::write(opts, meshseq_arap_options::default(), "opts")
+    })
+}
+
+/// Starts a session on a sequence; it builds its own Laplacian (cotangent
+/// dual, default quadrature, `opts->beta`). ROI: all vertices; window: all
+/// frames; no key frames.
+///
+/// @param sequence The rest sequence (borrowed for the call; the session keeps what it needs).
+/// @param opts     Options, or NULL for the defaults.
+/// @param out      Out: the session (release with meshseq_arap_free()). Written only on success.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (an option, named), MESHSEQ_ERR_NULL_ARGUMENT,
+///         or an error of meshseq_laplacian_new().
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_new(
+    sequence: *const meshseq_sequence,
+    opts: *const meshseq_arap_options,
+    out: *mut *mut meshseq_arap,
+) -> meshseq_status {
+    call_on("meshseq_arap_new", sequence, |seq| {
+        if out.is_null() {
+            return Err(null("out"));
+        }
+        let options = raw::options(opts, meshseq_arap_options::default(), "opts")?.to_rust()?;
+        let seq = seq.clone();
+        let session = super::threads::install(move || ArapSession::new(seq, options))?;
+        raw::write(out, boxed(session), "out")
+    })
+}
+
+/// Starts a session on an existing Laplacian's sequence and (clamped) weights;
+/// `opts->beta` must equal the Laplacian's beta.
+///
+/// @param laplacian The operator (borrowed for the call).
+/// @param opts      Options, or NULL for the defaults (then beta must be 1).
+/// @param out       Out: the session. Written only on success.
+/// @return As meshseq_arap_new(); MESHSEQ_ERR_INVALID_ARGUMENT when the betas differ.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_new_with_laplacian(
+    laplacian: *const meshseq_laplacian,
+    opts: *const meshseq_arap_options,
+    out: *mut *mut meshseq_arap,
+) -> meshseq_status {
+    call_on("meshseq_arap_new_with_laplacian", laplacian, |state| {
+        if out.is_null() {
+            return Err(null("out"));
+        }
+        let options = raw::options(opts, meshseq_arap_options::default(), "opts")?.to_rust()?;
+        let session = ArapSession::with_laplacian(&state.laplacian, options)?;
+        raw::write(out, boxed(session), "out")
+    })
+}
+
+/// Releases a session. NULL is a no-op.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_free(session: *mut meshseq_arap) {
+    let _ = call("meshseq_arap_free", || {
+        raw::free(session);
+        Ok(())
+    });
+}
+
+/// Replaces the options (beta must stay the one the session was made with).
+/// Takes effect at the next meshseq_arap_deform().
+///
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (nothing changed) or MESHSEQ_ERR_NULL_ARGUMENT.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_set_options(
+    session: *mut meshseq_arap,
+    opts: *const meshseq_arap_options,
+) -> meshseq_status {
+    call_on_mut("meshseq_arap_set_options", session, |s| {
+        if opts.is_null() {
+            return Err(null("opts"));
+        }
+        let options = raw::options(opts, meshseq_arap_options::default(), "opts")?.to_rust()?;
+        s.session.set_options(options)
+    })
+}
+
+/// Sets the region of interest: the vertices that may move (the others keep
+/// their rest positions in every frame).
+///
+/// @param vertices #n_vertices distinct vertex indices < V, or NULL for all vertices.
+/// @param n_vertices Their number (ignored when `vertices` is NULL).
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (a repeated or out-of-range vertex, named;
+///         nothing changed) or MESHSEQ_ERR_NULL_ARGUMENT.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_set_region_of_interest(
+    session: *mut meshseq_arap,
+    vertices: *const u32,
+    n_vertices: usize,
+) -> meshseq_status {
+    call_on_mut("meshseq_arap_set_region_of_interest", session, |s| {
+        let roi = if vertices.is_null() {
+            None
+        } else {
+            Some(raw::slice(vertices, n_vertices, "vertices")?)
+        };
+        s.session.set_region_of_interest(roi)
+    })
+}
+
+/// Sets the frame window [k0, k1] that is solved (the other frames keep their
+/// rest positions).
+///
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (k0 > k1 or k1 >= K; nothing changed).
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_set_window(
+    session: *mut meshseq_arap,
+    k0: usize,
+    k1: usize,
+) -> meshseq_status {
+    call_on_mut("meshseq_arap_set_window", session, |s| {
+        s.session.set_window(k0, k1)
+    })
+}
+
+/// Adds (or replaces) the key frame `frame` given as handles: the session
+/// runs a static ARAP on that frame moving each handle to its target, then
+/// anchors the edited frame.
+///
+/// @param frame     Frame index < K (inside the window at deform time).
+/// @param vertices  #n_handles distinct ROI vertex indices.
+/// @param targets   #n_handles*3 doubles, the target positions.
+/// @param n_handles Number of handles (>= 1).
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (named; nothing changed) or MESHSEQ_ERR_NULL_ARGUMENT.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_add_key_frame_handles(
+    session: *mut meshseq_arap,
+    frame: usize,
+    vertices: *const u32,
+    targets: *const f64,
+    n_handles: usize,
+) -> meshseq_status {
+    call_on_mut("meshseq_arap_add_key_frame_handles", session, |s| {
+        let v = raw::slice(vertices, n_handles, "vertices")?;
+        let t = raw::slice(
+            targets,
+            checked_mul(n_handles, 3, "3*n_handles")?,
+            "targets",
+        )?;
+        let handles = v
+            .iter()
+            .zip(t.chunks_exact(3))
+            .map(|(&i, p)| (i, [p[0], p[1], p[2]]))
+            .collect();
+        s.session
+            .add_key_frame(KeyFrame::Handles { frame, handles })
+    })
+}
+
+fn whole_frame<T: Copy + Into<f64>>(
+    s: &mut ArapState,
+    frame: usize,
+    positions: *const T,
+) -> Result<()> {
+    let n = checked_mul(s.session.sequence().n_vertices(), 3, "3*V")?;
+    let p = raw::slice(positions, n, "positions")?;
+    let positions: Vec<Vec3> = p
+        .chunks_exact(3)
+        .map(|c| [c[0].into(), c[1].into(), c[2].into()])
+        .collect();
+    s.session
+        .add_key_frame(KeyFrame::Frame { frame, positions })
+}
+
+/// Adds (or replaces) the key frame `frame` given as the whole edited frame
+/// (from any tool); its ROI vertices are anchored.
+///
+/// @param frame     Frame index < K.
+/// @param positions #V*3 doubles (borrowed for the call).
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (named; nothing changed) or MESHSEQ_ERR_NULL_ARGUMENT.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_add_key_frame_positions_f64(
+    session: *mut meshseq_arap,
+    frame: usize,
+    positions: *const f64,
+) -> meshseq_status {
+    call_on_mut("meshseq_arap_add_key_frame_positions_f64", session, |s| {
+        whole_frame(s, frame, positions)
+    })
+}
+
+/// As meshseq_arap_add_key_frame_positions_f64() with #V*3 floats.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_add_key_frame_positions_f32(
+    session: *mut meshseq_arap,
+    frame: usize,
+    positions: *const f32,
+) -> meshseq_status {
+    call_on_mut("meshseq_arap_add_key_frame_positions_f32", session, |s| {
+        whole_frame(s, frame, positions)
+    })
+}
+
+/// Removes every key frame. @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_clear_key_frames(session: *mut meshseq_arap) -> meshseq_status {
+    call_on_mut("meshseq_arap_clear_key_frames", session, |s| {
+        s.session.clear_key_frames();
+        Ok(())
+    })
+}
+
+/// Restores the result to the rest sequence (ROI, window, key frames stay).
+/// @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_reset(session: *mut meshseq_arap) -> meshseq_status {
+    call_on_mut("meshseq_arap_reset", session, |s| {
+        s.session.reset();
+        s.last = None;
+        Ok(())
+    })
+}
+
+fn check_stats_size(struct_size: usize) -> Result<()> {
+    if struct_size != std::mem::size_of::<meshseq_arap_stats>() {
+        return Err(Error::invalid_argument(format!(
+            "stats.struct_size is {struct_size}; this library's meshseq_arap_stats is {} bytes",
+            std::mem::size_of::<meshseq_arap_stats>()
+        )));
+    }
+    Ok(())
+}
+
+fn stats_out(st: &ArapStats, struct_size: usize) -> meshseq_arap_stats {
+    meshseq_arap_stats {
+        struct_size,
+        iterations: st.iterations,
+        converged: st.converged as u32,
+        energy: st.energy.last().copied().unwrap_or(0.0),
+        objective: st.objective.last().copied().unwrap_or(0.0),
+        constraint_residual: st.constraint_residual,
+        max_time_drift: st.max_time_drift,
+        kappa: st.kappa,
+        factor_seconds: st.factor_seconds,
+        local_seconds: st.local_seconds,
+        global_seconds: st.global_seconds,
+        key_frame_seconds: st.key_frame_seconds,
+    }
+}
+
+/// Runs the edit: static key-frame edits, (re)factorisation when the ROI,
+/// window, key frames or anchors changed, then local/global iterations until
+/// the tolerance or the iteration limit.
+///
+/// @param session   The session (one thread at a time).
+/// @param progress  Called after every iteration, or NULL.
+/// @param user_data Passed to `progress` as is.
+/// @param stats     Out (may be NULL): what the run did; its struct_size must be set by the caller.
+/// @return MESHSEQ_OK; MESHSEQ_ERR_CANCELLED (the callback asked; the previous result is kept);
+///         MESHSEQ_ERR_UNANCHORED (nothing anchors part of the region); MESHSEQ_ERR_INVALID_ARGUMENT
+///         (a key frame outside the window, a handle outside the ROI, no key frame); factorisation errors.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_deform(
+    session: *mut meshseq_arap,
+    progress: meshseq_progress_fn,
+    user_data: *mut c_void,
+    stats: *mut meshseq_arap_stats,
+) -> meshseq_status {
+    call_on_mut("meshseq_arap_deform", session, |s| {
+        let struct_size = if stats.is_null() {
+            std::mem::size_of::<meshseq_arap_stats>()
+        } else {
+            // SAFETY: a non-NULL stats pointer points to a meshseq_arap_stats whose
+            // struct_size the caller initialised (the documented contract).
+            unsafe { stats.cast::<usize>().read_unaligned() }
+        };
+        check_stats_size(struct_size)?;
+        let user = UserData(user_data);
+        let mut forward = move |p: Progress| -> bool {
+            let Some(f) = progress else { return true };
+            let c = meshseq_arap_progress {
+                iteration: p.iteration,
+                energy: p.energy,
+                objective: p.objective,
+                max_change: p.max_change,
+            };
+            // SAFETY: the caller's callback, called with its own user_data and a
+            // pointer to a live struct, as documented.
+            unsafe { f(user.get(), &c) == 0 }
+        };
+        let session = &mut s.session;
+        let result = super::threads::install(move || {
+            let cb: Option<&mut dyn FnMut(Progress) -> bool> = Some(&mut forward);
+            session.deform(cb)
+        })?;
+        let out = stats_out(&result, struct_size);
+        s.last = Some(result);
+        raw::write_optional(stats, out);
+        Ok(())
+    })
+}
+
+/// Copies the energy and penalised objective after each global step of the
+/// last deformation (iterations + 1 values each: the initial guess first).
+///
+/// @param energy    Out (may be NULL): `capacity` doubles.
+/// @param objective Out (may be NULL): `capacity` doubles.
+/// @param capacity  Capacity of each buffer.
+/// @param count     Out (may be NULL): the number of values (0 before the first deformation).
+/// @return MESHSEQ_OK or MESHSEQ_ERR_BUFFER_TOO_SMALL (nothing written but `count`).
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_history(
+    session: *const meshseq_arap,
+    energy: *mut f64,
+    objective: *mut f64,
+    capacity: usize,
+    count: *mut usize,
+) -> meshseq_status {
+    call_on("meshseq_arap_history", session, |s| {
+        let (e, o) = s
+            .last
+            .as_ref()
+            .map_or((&[][..], &[][..]), |st| (&st.energy[..], &st.objective[..]));
+        raw::write_optional(count, e.len());
+        if !energy.is_null() {
+            raw::copy_out(e, energy, capacity, "energy")?;
+        }
+        if !objective.is_null() {
+            raw::copy_out(o, objective, capacity, "objective")?;
+        }
+        Ok(())
+    })
+}
+
+/// Copies the current result: #K*V*3 doubles, frame-major (the rest sequence
+/// before the first deformation and outside ROI x window).
+///
+/// @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL (nothing written) or MESHSEQ_ERR_NULL_ARGUMENT.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_positions_f64(
+    session: *const meshseq_arap,
+    out: *mut f64,
+    capacity: usize,
+) -> meshseq_status {
+    call_on("meshseq_arap_positions_f64", session, |s| {
+        raw::copy_out(s.session.positions().as_flattened(), out, capacity, "out")
+    })
+}
+
+/// As meshseq_arap_positions_f64() with #K*V*3 floats (rounded).
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_positions_f32(
+    session: *const meshseq_arap,
+    out: *mut f32,
+    capacity: usize,
+) -> meshseq_status {
+    call_on("meshseq_arap_positions_f32", session, |s| {
+        let p: Vec<f32> = s
+            .session
+            .positions()
+            .as_flattened()
+            .iter()
+            .map(|&x| x as f32)
+            .collect();
+        raw::copy_out(&p, out, capacity, "out")
+    })
+}

@@ -1,0 +1,308 @@
+//! The ARAP session through the C ABI: edits, callbacks and cancellation,
+//! stats, untouched outputs on errors.
+
+use std::ffi::{CStr, c_void};
+use std::ptr;
+
+use meshseq::ffi::arap::*;
+use meshseq::ffi::sequence::*;
+use meshseq::ffi::status::*;
+use meshseq::synthetic::BarShape;
+
+fn last_message() -> String {
+    // SAFETY: never NULL, valid until the next failing call on this thread.
+    unsafe { CStr::from_ptr(meshseq::ffi::meshseq_last_error_message()) }
+        .to_string_lossy()
+        .into_owned()
+}
+
+struct Bar {
+    seq: *mut meshseq_sequence,
+    rest: Vec<f64>,
+    v: usize,
+    k: usize,
+}
+
+fn static_bar() -> Bar {
+    let bar = BarShape {
+        n_around: 8,
+        n_along: 10,
+        ..BarShape::default()
+    };
+    let seq = bar.static_sequence(5).unwrap();
+    let tris: Vec<u32> = seq.connectivity().triangles().as_flattened().to_vec();
+    let rest: Vec<f64> = seq.positions().as_flattened().to_vec();
+    let mut out = ptr::null_mut();
+    let (v, k) = (seq.n_vertices(), seq.n_frames());
+    let s = meshseq_sequence_new_f64(
+        v,
+        seq.n_triangles(),
+        k,
+        tris.as_ptr(),
+        rest.as_ptr(),
+        ptr::null(),
+        ptr::null(),
+        &mut out,
+    );
+    assert_eq!(s, MESHSEQ_OK);
+    Bar {
+        seq: out,
+        rest,
+        v,
+        k,
+    }
+}
+
+fn options(beta: f64) -> meshseq_arap_options {
+    let mut o = std::mem::MaybeUninit::<meshseq_arap_options>::uninit();
+    assert_eq!(meshseq_arap_options_default(o.as_mut_ptr()), MESHSEQ_OK);
+    // SAFETY: initialised by meshseq_arap_options_default.
+    let mut o = unsafe { o.assume_init() };
+    o.beta = beta;
+    o
+}
+
+fn new_stats() -> meshseq_arap_stats {
+    meshseq_arap_stats {
+        struct_size: std::mem::size_of::<meshseq_arap_stats>(),
+        ..Default::default()
+    }
+}
+
+/// ROI: everything but the bottom ring; handles: the top ring moved sideways in the last frame.
+fn set_up_edit(bar: &Bar, session: *mut meshseq_arap, shift: f64) -> Vec<u32> {
+    let y = |i: usize| bar.rest[3 * i + 1];
+    let roi: Vec<u32> = (0..bar.v as u32)
+        .filter(|&i| y(i as usize) > 0.05)
+        .collect();
+    assert_eq!(
+        meshseq_arap_set_region_of_interest(session, roi.as_ptr(), roi.len()),
+        MESHSEQ_OK
+    );
+    let top: Vec<u32> = (0..bar.v as u32)
+        .filter(|&i| y(i as usize) > 0.95)
+        .collect();
+    let targets: Vec<f64> = top
+        .iter()
+        .flat_map(|&i| {
+            let p = &bar.rest[3 * i as usize..3 * i as usize + 3];
+            [p[0] + shift, p[1], p[2]]
+        })
+        .collect();
+    let s = meshseq_arap_add_key_frame_handles(
+        session,
+        bar.k - 1,
+        top.as_ptr(),
+        targets.as_ptr(),
+        top.len(),
+    );
+    assert_eq!(s, MESHSEQ_OK);
+    roi
+}
+
+#[test]
+fn an_edit_moves_the_key_frame_and_leaves_the_rest_outside_the_roi() {
+    let bar = static_bar();
+    let mut session = ptr::null_mut();
+    assert_eq!(
+        meshseq_arap_new(bar.seq, &options(1.0), &mut session),
+        MESHSEQ_OK
+    );
+    meshseq_sequence_free(bar.seq);
+    let roi = set_up_edit(&bar, session, 0.2);
+    let mut stats = new_stats();
+    assert_eq!(
+        meshseq_arap_deform(session, None, ptr::null_mut(), &mut stats),
+        MESHSEQ_OK
+    );
+    assert!(stats.iterations >= 1 && stats.energy.is_finite());
+    let mut out = vec![0.0; bar.k * bar.v * 3];
+    assert_eq!(
+        meshseq_arap_positions_f64(session, out.as_mut_ptr(), out.len()),
+        MESHSEQ_OK
+    );
+    let last = (bar.k - 1) * bar.v;
+    for i in 0..bar.v {
+        let moved = (0..3).any(|c| out[3 * (last + i) + c] != bar.rest[3 * (last + i) + c]);
+        if !roi.contains(&(i as u32)) {
+            for k in 0..bar.k {
+                let a = 3 * (k * bar.v + i);
+                assert_eq!(
+                    &out[a..a + 3],
+                    &bar.rest[a..a + 3],
+                    "vertex {i} outside the ROI moved"
+                );
+            }
+        } else if bar.rest[3 * i + 1] > 0.95 {
+            assert!(moved);
+            let dx = out[3 * (last + i)] - bar.rest[3 * (last + i)];
+            assert!((dx - 0.2).abs() < 1e-3, "handle {i} moved by {dx}");
+        }
+    }
+    let mut count = 0;
+    assert_eq!(
+        meshseq_arap_history(session, ptr::null_mut(), ptr::null_mut(), 0, &mut count),
+        MESHSEQ_OK
+    );
+    assert_eq!(count, stats.iterations + 1);
+    let mut objective = vec![0.0; count];
+    assert_eq!(
+        meshseq_arap_history(
+            session,
+            ptr::null_mut(),
+            objective.as_mut_ptr(),
+            count,
+            &mut count
+        ),
+        MESHSEQ_OK
+    );
+    assert!(
+        objective.windows(2).all(|w| w[1] <= w[0] * (1.0 + 1e-12)),
+        "{objective:?}"
+    );
+    let mut f32_out = vec![0f32; out.len()];
+    assert_eq!(
+        meshseq_arap_positions_f32(session, f32_out.as_mut_ptr(), out.len()),
+        MESHSEQ_OK
+    );
+    assert!(f32_out.iter().zip(&out).all(|(&a, &b)| a == b as f32));
+    // reset restores the rest sequence.
+    assert_eq!(meshseq_arap_reset(session), MESHSEQ_OK);
+    assert_eq!(
+        meshseq_arap_positions_f64(session, out.as_mut_ptr(), out.len()),
+        MESHSEQ_OK
+    );
+    assert_eq!(out, bar.rest);
+    meshseq_arap_free(session);
+    meshseq_arap_free(ptr::null_mut());
+}
+
+unsafe extern "C" fn cancel_after_two(user: *mut c_void, p: *const meshseq_arap_progress) -> i32 {
+    // SAFETY: `user` is the &mut Vec<usize> passed below, `p` a live struct.
+    let (seen, p) = unsafe { (&mut *(user as *mut Vec<usize>), &*p) };
+    seen.push(p.iteration);
+    i32::from(seen.len() >= 2)
+}
+
+#[test]
+fn the_callback_can_cancel_and_the_session_stays_usable() {
+    let bar = static_bar();
+    let mut session = ptr::null_mut();
+    let mut o = options(0.1);
+    o.tolerance = 1e-12; // would run to the iteration limit
+    assert_eq!(meshseq_arap_new(bar.seq, &o, &mut session), MESHSEQ_OK);
+    set_up_edit(&bar, session, 0.3);
+    let mut seen: Vec<usize> = Vec::new();
+    let user = (&mut seen as *mut Vec<usize>).cast::<c_void>();
+    let mut stats = new_stats();
+    stats.iterations = 777;
+    let s = meshseq_arap_deform(session, Some(cancel_after_two), user, &mut stats);
+    assert_eq!(s, MESHSEQ_ERR_CANCELLED);
+    assert_eq!(seen.len(), 2);
+    assert_eq!(stats.iterations, 777, "stats must be untouched on failure");
+    let mut out = vec![0.0; bar.k * bar.v * 3];
+    meshseq_arap_positions_f64(session, out.as_mut_ptr(), out.len());
+    assert_eq!(out, bar.rest, "a cancelled run keeps the previous result");
+    o.max_iterations = 3;
+    assert_eq!(meshseq_arap_set_options(session, &o), MESHSEQ_OK);
+    assert_eq!(
+        meshseq_arap_deform(session, None, ptr::null_mut(), &mut stats),
+        MESHSEQ_OK
+    );
+    assert_eq!(stats.iterations, 3);
+    meshseq_arap_free(session);
+    meshseq_sequence_free(bar.seq);
+}
+
+#[test]
+fn errors_are_named_and_change_nothing() {
+    let bar = static_bar();
+    let mut session = ptr::null_mut();
+    let mut o = options(1.0);
+    o.time_mode = 7;
+    assert_eq!(
+        meshseq_arap_new(bar.seq, &o, &mut session),
+        MESHSEQ_ERR_INVALID_ARGUMENT
+    );
+    assert!(last_message().contains("time_mode is 7"));
+    assert!(session.is_null());
+    assert_eq!(
+        meshseq_arap_new(bar.seq, &options(1.0), &mut session),
+        MESHSEQ_OK
+    );
+    assert_eq!(
+        meshseq_arap_set_window(session, 3, 9),
+        MESHSEQ_ERR_INVALID_ARGUMENT
+    );
+    assert!(
+        last_message().contains("window [3, 9]"),
+        "{}",
+        last_message()
+    );
+    let bad_roi = [1u32, 1];
+    assert_eq!(
+        meshseq_arap_set_region_of_interest(session, bad_roi.as_ptr(), 2),
+        MESHSEQ_ERR_INVALID_ARGUMENT
+    );
+    let mut beta2 = options(2.0);
+    assert_eq!(
+        meshseq_arap_set_options(session, &beta2),
+        MESHSEQ_ERR_INVALID_ARGUMENT
+    );
+    beta2.beta = 1.0;
+    beta2.kappa = -1.0;
+    assert_eq!(
+        meshseq_arap_set_options(session, &beta2),
+        MESHSEQ_ERR_INVALID_ARGUMENT
+    );
+    // Every vertex free and no anchor at all: a named error, not a singular solve.
+    o = options(1.0);
+    o.anchor_window_ends = 0;
+    assert_eq!(meshseq_arap_set_options(session, &o), MESHSEQ_OK);
+    let mut stats = new_stats();
+    let s = meshseq_arap_deform(session, None, ptr::null_mut(), &mut stats);
+    assert_eq!(s, MESHSEQ_ERR_UNANCHORED, "{}", last_message());
+    stats.struct_size = 3;
+    assert_eq!(
+        meshseq_arap_deform(session, None, ptr::null_mut(), &mut stats),
+        MESHSEQ_ERR_INVALID_ARGUMENT
+    );
+    let mut small = vec![9.0; 5];
+    assert_eq!(
+        meshseq_arap_positions_f64(session, small.as_mut_ptr(), 5),
+        MESHSEQ_ERR_BUFFER_TOO_SMALL
+    );
+    assert!(small.iter().all(|&x| x == 9.0));
+    assert_eq!(
+        meshseq_arap_deform(ptr::null_mut(), None, ptr::null_mut(), ptr::null_mut()),
+        MESHSEQ_ERR_NULL_ARGUMENT
+    );
+    meshseq_arap_free(session);
+    meshseq_sequence_free(bar.seq);
+}
+
+#[test]
+fn a_panic_in_deform_poisons_only_that_session() {
+    let bar = static_bar();
+    let (mut a, mut b) = (ptr::null_mut(), ptr::null_mut());
+    assert_eq!(meshseq_arap_new(bar.seq, &options(1.0), &mut a), MESHSEQ_OK);
+    assert_eq!(meshseq_arap_new(bar.seq, &options(1.0), &mut b), MESHSEQ_OK);
+    set_up_edit(&bar, a, 0.1);
+    set_up_edit(&bar, b, 0.1);
+    meshseq::ffi::inject_panic(Some("meshseq_arap_deform"));
+    assert_eq!(
+        meshseq_arap_deform(a, None, ptr::null_mut(), ptr::null_mut()),
+        MESHSEQ_ERR_INTERNAL
+    );
+    assert_eq!(
+        meshseq_arap_deform(a, None, ptr::null_mut(), ptr::null_mut()),
+        MESHSEQ_ERR_POISONED
+    );
+    assert_eq!(
+        meshseq_arap_deform(b, None, ptr::null_mut(), ptr::null_mut()),
+        MESHSEQ_OK
+    );
+    meshseq_arap_free(a);
+    meshseq_arap_free(b);
+    meshseq_sequence_free(bar.seq);
+}
