@@ -6,6 +6,19 @@ use std::mem::size_of;
 use super::boundary::null;
 use crate::error::{Error, ErrorKind, Result, checked_mul};
 
+/// Refuses arrays whose byte size exceeds `isize::MAX` (no Rust slice, and
+/// no real allocation, can be that large).
+fn check_byte_size<T>(len: usize, name: &str) -> Result<()> {
+    let bytes = checked_mul(len, size_of::<T>(), name)?;
+    if bytes > isize::MAX as usize {
+        return Err(Error::new(
+            ErrorKind::SizeOverflow,
+            format!("`{name}`: {len} elements of {} bytes exceed the largest possible array", size_of::<T>()),
+        ));
+    }
+    Ok(())
+}
+
 /// The `len` elements at `ptr` (argument `name`), NULL refused unless `len == 0`.
 pub(crate) fn slice<'a, T>(ptr: *const T, len: usize, name: &str) -> Result<&'a [T]> {
     if len == 0 {
@@ -14,11 +27,11 @@ pub(crate) fn slice<'a, T>(ptr: *const T, len: usize, name: &str) -> Result<&'a 
     if ptr.is_null() {
         return Err(null(name));
     }
-    checked_mul(len, size_of::<T>(), name)?;
+    check_byte_size::<T>(len, name)?;
     // SAFETY: the documented contract of every entry point is that a non-NULL
     // array argument points to at least `len` initialised elements that stay
     // valid and unmodified for the duration of the call; `len * size_of::<T>()`
-    // was checked not to overflow.
+    // was checked not to exceed `isize::MAX`.
     Ok(unsafe { std::slice::from_raw_parts(ptr, len) })
 }
 
@@ -30,7 +43,7 @@ pub(crate) fn slice_mut<'a, T>(ptr: *mut T, len: usize, name: &str) -> Result<&'
     if ptr.is_null() {
         return Err(null(name));
     }
-    checked_mul(len, size_of::<T>(), name)?;
+    check_byte_size::<T>(len, name)?;
     // SAFETY: as for `slice`, and the caller guarantees exclusive access to
     // the buffer during the call (it is an output argument).
     Ok(unsafe { std::slice::from_raw_parts_mut(ptr, len) })

@@ -107,6 +107,14 @@ fn new_sequence<T: Copy + Into<f64>>(
             format!("K={n_frames}: at least 2 frames are needed"),
         ));
     }
+    // Indices are 32-bit: larger counts can never be valid, so refuse them
+    // before copying anything.
+    if n_vertices > u32::MAX as usize || n_triangles > (u32::MAX / 3) as usize {
+        return Err(Error::new(
+            crate::ErrorKind::SizeOverflow,
+            format!("V={n_vertices}, F={n_triangles}: counts must fit 32-bit vertex indices"),
+        ));
+    }
     let n_corners = checked_mul(n_triangles, 3, "3*F")?;
     let n_points = checked_mul(n_vertices, n_frames, "V*K")?;
     let n_coords = checked_mul(n_points, 3, "V*K*3")?;
