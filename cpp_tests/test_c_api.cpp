@@ -3,6 +3,7 @@
 #include "test_support.hpp"
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -302,6 +303,27 @@ TYPED_TEST(Validation, SizeOverflow) {
   in = tetrahedron<TypeParam>(2);
   in.n_triangles = max / 3 + 1;  // 3*F overflows
   expect_rejected(in, MESHSEQ_ERR_SIZE_OVERFLOW, {"3*F"});
+}
+
+// KNOWN C API BUG (reported, not fixed here: src/ffi is another engineer's).
+// Sizes whose element count fits size_t but whose byte size exceeds
+// PTRDIFF_MAX (isize::MAX) pass the checked multiplications in
+// new_sequence/raw::slice, reach std::slice::from_raw_parts (undefined
+// behaviour; a library built with debug assertions aborts the host process
+// there) and are then reported as MESHSEQ_ERR_OUT_OF_MEMORY by the failing
+// Vec::try_reserve_exact. Such V or F can never be valid (indices are
+// uint32_t, and no buffer is that large): the expected status is
+// MESHSEQ_ERR_SIZE_OVERFLOW, before any slice is formed. No memory behind
+// the pointers is read in a release build (the reservation fails first).
+TYPED_TEST(Validation, BUG_ByteSizeBeyondPtrdiffMaxIsASizeOverflow) {
+  const std::size_t max_elems = std::size_t(PTRDIFF_MAX) / sizeof(TypeParam);
+  auto in = tetrahedron<TypeParam>(2);
+  // V*K*3 = max_elems + a few: fits size_t, its byte size does not fit ptrdiff_t.
+  in.n_vertices = max_elems / 6 + 1;
+  expect_rejected(in, MESHSEQ_ERR_SIZE_OVERFLOW, {std::to_string(in.n_vertices)});
+  in = tetrahedron<TypeParam>(2);
+  in.n_triangles = std::size_t(PTRDIFF_MAX) / sizeof(std::uint32_t) / 3 + 1;
+  expect_rejected(in, MESHSEQ_ERR_SIZE_OVERFLOW, {std::to_string(in.n_triangles)});
 }
 
 TYPED_TEST(Validation, Options) {
