@@ -295,27 +295,26 @@ TYPED_TEST(Validation, CollapsingTriangle) {
 TYPED_TEST(Validation, SizeOverflow) {
   const std::size_t max = std::numeric_limits<std::size_t>::max();
   auto in = tetrahedron<TypeParam>(2);
-  in.n_vertices = max / 2 + 1;  // V*K overflows
-  expect_rejected(in, MESHSEQ_ERR_SIZE_OVERFLOW, {"V*K", std::to_string(max / 2 + 1)});
+  // Counts beyond 32-bit indices are refused before any size is computed.
+  in.n_vertices = max / 2 + 1;  // V*K would overflow
+  expect_rejected(in, MESHSEQ_ERR_SIZE_OVERFLOW, {"V=" + std::to_string(max / 2 + 1)});
   in = tetrahedron<TypeParam>(2);
-  in.n_vertices = max / 6 + 1;  // V*K fits, V*K*3 does not
-  expect_rejected(in, MESHSEQ_ERR_SIZE_OVERFLOW, {"V*K*3"});
+  in.n_vertices = max / 6 + 1;  // V*K would fit, V*K*3 not
+  expect_rejected(in, MESHSEQ_ERR_SIZE_OVERFLOW, {"V=" + std::to_string(max / 6 + 1)});
   in = tetrahedron<TypeParam>(2);
-  in.n_triangles = max / 3 + 1;  // 3*F overflows
-  expect_rejected(in, MESHSEQ_ERR_SIZE_OVERFLOW, {"3*F"});
+  in.n_triangles = max / 3 + 1;  // 3*F would overflow
+  expect_rejected(in, MESHSEQ_ERR_SIZE_OVERFLOW, {"3*F", std::to_string(max / 3 + 1)});
+  // V*K*3 overflowing size_t with V within 32 bits: K is the culprit.
+  in = tetrahedron<TypeParam>(2);
+  in.n_frames = max / 4;
+  expect_rejected(in, MESHSEQ_ERR_SIZE_OVERFLOW, {"V*K"});
 }
 
-// KNOWN C API BUG (reported, not fixed here: src/ffi is another engineer's).
 // Sizes whose element count fits size_t but whose byte size exceeds
-// PTRDIFF_MAX (isize::MAX) pass the checked multiplications in
-// new_sequence/raw::slice, reach std::slice::from_raw_parts (undefined
-// behaviour; a library built with debug assertions aborts the host process
-// there) and are then reported as MESHSEQ_ERR_OUT_OF_MEMORY by the failing
-// Vec::try_reserve_exact. Such V or F can never be valid (indices are
-// uint32_t, and no buffer is that large): the expected status is
-// MESHSEQ_ERR_SIZE_OVERFLOW, before any slice is formed. No memory behind
-// the pointers is read in a release build (the reservation fails first).
-TYPED_TEST(Validation, BUG_ByteSizeBeyondPtrdiffMaxIsASizeOverflow) {
+// PTRDIFF_MAX: no array can be that large and indices are uint32_t, so the
+// status is MESHSEQ_ERR_SIZE_OVERFLOW (not out of memory), before anything
+// behind the pointers is read.
+TYPED_TEST(Validation, ByteSizeBeyondPtrdiffMaxIsASizeOverflow) {
   const std::size_t max_elems = std::size_t(PTRDIFF_MAX) / sizeof(TypeParam);
   auto in = tetrahedron<TypeParam>(2);
   // V*K*3 = max_elems + a few: fits size_t, its byte size does not fit ptrdiff_t.

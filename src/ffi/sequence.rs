@@ -109,10 +109,16 @@ fn new_sequence<T: Copy + Into<f64>>(
     }
     // Indices are 32-bit: larger counts can never be valid, so refuse them
     // before copying anything.
-    if n_vertices > u32::MAX as usize || n_triangles > (u32::MAX / 3) as usize {
+    if n_vertices > u32::MAX as usize {
         return Err(Error::new(
             crate::ErrorKind::SizeOverflow,
-            format!("V={n_vertices}, F={n_triangles}: counts must fit 32-bit vertex indices"),
+            format!("V={n_vertices} does not fit 32-bit vertex indices"),
+        ));
+    }
+    if n_triangles > (u32::MAX / 3) as usize {
+        return Err(Error::new(
+            crate::ErrorKind::SizeOverflow,
+            format!("F={n_triangles}: 3*F does not fit 32-bit indices"),
         ));
     }
     let n_corners = checked_mul(n_triangles, 3, "3*F")?;
