@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use crate::error::{Error, ErrorKind, Result};
 use crate::geometry::{Vec3, cross, dot, norm, sub};
 use crate::operator::LaplacianOptions;
-use crate::quadrature::{self, NotConverged, Quadrature, Sample};
+use crate::quadrature::{self, Integrand, NotConverged, Quadrature, Sample};
 use crate::sequence::{DegeneratePolicy, MeshSequence};
 
 /// Which dual of a spatial edge is measured (SPEC §3.2).
@@ -62,8 +62,8 @@ struct HalfIntegrals {
     /// Per corner `c`, for the edge opposite `c`: `int cot(theta_c)/2` (cotangent
     /// dual) or `int |s_c(lambda)|` (barycentric dual).
     spatial: [f64; 3],
-    /// Deepest bisection level used, `None` when not adaptive.
-    depth: Option<u32>,
+    /// Deepest bisection level used, [`NOT_ADAPTIVE`] for fixed nodes.
+    depth: u8,
 }
 
 /// The integrals of one triangle over one interval `k..k+1`.
@@ -76,6 +76,9 @@ struct PrismIntegrals {
 }
 
 const HALVES: [(f64, f64); 2] = [(0.0, 0.5), (0.5, 1.0)];
+
+/// [`HalfIntegrals::depth`] of a fixed-node integral.
+const NOT_ADAPTIVE: u8 = u8::MAX;
 
 /// Entries per parallel task when integrating prisms (errors are reported for
 /// the first failing prism in (interval, triangle) order whatever the schedule).
@@ -181,7 +184,8 @@ fn temporal_lengths(seq: &MeshSequence, beta: f64) -> Vec<f64> {
         let dt = sqrt_beta * (t[k + 1] - t[k]);
         let (p0, p1) = (seq.frame(k), seq.frame(k + 1));
         for (i, hi) in hk.iter_mut().enumerate() {
-            *hi = dt.hypot(norm(sub(p1[i], p0[i])));
+            let d = sub(p1[i], p0[i]);
+            *hi = dt.hypot(dot(d, d).sqrt());
         }
     });
     h
@@ -230,61 +234,144 @@ fn corners(seq: &MeshSequence, k: usize, f: usize) -> ([Vec3; 3], [Vec3; 3]) {
     (t.map(|v| p0[v as usize]), t.map(|v| p1[v as usize]))
 }
 
-/// Edges of a triangle moving linearly: edge `c` (opposite corner `c`) is
-/// `start[c] + lambda * delta[c]`, from corner `c+1` to corner `c+2`.
+/// A triangle moving linearly, as polynomials in `lambda`. With edge `c`
+/// (opposite corner `c`, from corner `c+1` to `c+2`) `e_c = s_c + lambda d_c`:
+/// the normal `n = e_1 x e_2 = n0 + lambda n1 + lambda^2 n2` (a vector
+/// polynomial, so `|n|` keeps the accuracy of the interpolated edges near a
+/// collapse), and the quadratics `-e_{c+1}.e_{c+2}` (`|e_{c+1}||e_{c+2}| cos
+/// theta_c`) and `|e_c|^2`. Evaluating them costs a fraction of re-forming
+/// the edges and products at every node.
 #[derive(Debug, Clone, Copy)]
-struct MovingEdges {
-    start: [Vec3; 3],
-    delta: [Vec3; 3],
+struct MovingTriangle {
+    normal: [Vec3; 3],
+    cos: [[f64; 3]; 3],
+    squared_lengths: [[f64; 3]; 3],
 }
 
-impl MovingEdges {
+/// `[u.v, u.dv + du.v, du.dv]`: coefficients of `(u + l du).(v + l dv)`.
+fn dot_poly(u: Vec3, du: Vec3, v: Vec3, dv: Vec3) -> [f64; 3] {
+    [dot(u, v), dot(u, dv) + dot(du, v), dot(du, dv)]
+}
+
+#[inline]
+fn quadratic(c: &[f64; 3], l: f64) -> f64 {
+    c[0] + l * (c[1] + l * c[2])
+}
+
+impl MovingTriangle {
     fn new(q0: [Vec3; 3], q1: [Vec3; 3]) -> Self {
         let edge = |q: &[Vec3; 3], c: usize| sub(q[(c + 2) % 3], q[(c + 1) % 3]);
-        let start = [0, 1, 2].map(|c| edge(&q0, c));
-        let delta = [0, 1, 2].map(|c| sub(edge(&q1, c), start[c]));
-        MovingEdges { start, delta }
+        let s = [0, 1, 2].map(|c| edge(&q0, c));
+        let d = [0, 1, 2].map(|c| sub(edge(&q1, c), s[c]));
+        let n1 = [0, 1, 2].map(|x| cross(s[1], d[2])[x] + cross(d[1], s[2])[x]);
+        let cos = [0, 1, 2].map(|c| {
+            let (a, b) = ((c + 1) % 3, (c + 2) % 3);
+            dot_poly(s[a], d[a], s[b], d[b]).map(|x| -x)
+        });
+        let squared_lengths = [0, 1, 2].map(|c| dot_poly(s[c], d[c], s[c], d[c]));
+        MovingTriangle {
+            normal: [cross(s[1], s[2]), n1, cross(d[1], d[2])],
+            cos,
+            squared_lengths,
+        }
     }
 
+    /// `|n(lambda)| = 2 A(lambda)` (`sqrt(n.n)`: coordinates are far from overflow).
     #[inline]
-    fn at(&self, lambda: f64) -> [Vec3; 3] {
-        [0, 1, 2].map(|c| {
-            let (s, d) = (self.start[c], self.delta[c]);
+    fn twice_area(&self, l: f64) -> f64 {
+        let [n0, n1, n2] = &self.normal;
+        let n = [0, 1, 2].map(|x| n0[x] + l * (n1[x] + l * n2[x]));
+        dot(n, n).sqrt()
+    }
+
+    fn area(&self, l: f64) -> f64 {
+        0.5 * self.twice_area(l)
+    }
+}
+
+/// Area and the three `cot/2`; envelopes: area and `1/(2 sin theta_c)`.
+struct CotangentIntegrand<'a>(&'a MovingTriangle);
+
+impl Integrand<4> for CotangentIntegrand<'_> {
+    #[inline]
+    fn value(&self, l: f64) -> [f64; 4] {
+        let t = self.0;
+        let twice_area = t.twice_area(l);
+        let inv = 0.5 / twice_area;
+        [
+            0.5 * twice_area,
+            quadratic(&t.cos[0], l) * inv,
+            quadratic(&t.cos[1], l) * inv,
+            quadratic(&t.cos[2], l) * inv,
+        ]
+    }
+
+    fn sample(&self, l: f64) -> Sample<4> {
+        self.samples(&[l])[0]
+    }
+
+    /// Written point-parallel (structure of arrays) so the square roots and
+    /// divisions of the `M` points vectorise.
+    #[inline]
+    fn values<const M: usize>(&self, ls: &[f64; M]) -> [[f64; 4]; M] {
+        let t = self.0;
+        let twice_area: [f64; M] = std::array::from_fn(|q| t.twice_area(ls[q]));
+        let inv: [f64; M] = std::array::from_fn(|q| 0.5 / twice_area[q]);
+        std::array::from_fn(|q| {
+            let l = ls[q];
             [
-                s[0] + lambda * d[0],
-                s[1] + lambda * d[1],
-                s[2] + lambda * d[2],
+                0.5 * twice_area[q],
+                quadratic(&t.cos[0], l) * inv[q],
+                quadratic(&t.cos[1], l) * inv[q],
+                quadratic(&t.cos[2], l) * inv[q],
             ]
         })
     }
 
-    /// Area at `lambda` (`|x| = sqrt(x.x)`: coordinates are far from overflow).
+    fn samples<const M: usize>(&self, ls: &[f64; M]) -> [Sample<4>; M] {
+        let t = self.0;
+        let twice_area: [f64; M] = std::array::from_fn(|q| t.twice_area(ls[q]));
+        let inv: [f64; M] = std::array::from_fn(|q| 0.5 / twice_area[q]);
+        let length = |c: usize| -> [f64; M] {
+            std::array::from_fn(|q| quadratic(&t.squared_lengths[c], ls[q]).sqrt())
+        };
+        let (l0, l1, l2) = (length(0), length(1), length(2));
+        std::array::from_fn(|q| {
+            let (l, i) = (ls[q], inv[q]);
+            let area = 0.5 * twice_area[q];
+            Sample {
+                value: [
+                    area,
+                    quadratic(&t.cos[0], l) * i,
+                    quadratic(&t.cos[1], l) * i,
+                    quadratic(&t.cos[2], l) * i,
+                ],
+                // 1/(2 sin theta_c) = |e_a| |e_b| / (2 |n|).
+                envelope: [
+                    area,
+                    l1[q] * l2[q] * i,
+                    l2[q] * l0[q] * i,
+                    l0[q] * l1[q] * i,
+                ],
+            }
+        })
+    }
+}
+
+/// The area alone (its own envelope).
+struct AreaIntegrand<'a>(&'a MovingTriangle);
+
+impl Integrand<1> for AreaIntegrand<'_> {
     #[inline]
-    fn area(&self, lambda: f64) -> f64 {
-        let e = self.at(lambda);
-        let n = cross(e[1], e[2]);
-        0.5 * dot(n, n).sqrt()
+    fn value(&self, l: f64) -> [f64; 1] {
+        [self.0.area(l)]
     }
 
-    /// Area and the three `cot/2`, with envelopes area and `1/(2 sin theta_c)`.
-    #[inline]
-    fn cotangent_sample(&self, lambda: f64) -> Sample<4> {
-        let e = self.at(lambda);
-        let n = cross(e[1], e[2]);
-        let twice_area = dot(n, n).sqrt();
-        let inv = 0.5 / twice_area;
-        let sq = [dot(e[0], e[0]), dot(e[1], e[1]), dot(e[2], e[2])];
-        // Corner c is spanned by edges c+1 and c+2 (one reversed): cos ~ -e1.e2.
-        let cos = [-dot(e[1], e[2]), -dot(e[2], e[0]), -dot(e[0], e[1])];
-        let area = 0.5 * twice_area;
+    fn sample(&self, l: f64) -> Sample<1> {
+        let value = self.value(l);
         Sample {
-            value: [area, cos[0] * inv, cos[1] * inv, cos[2] * inv],
-            envelope: [
-                area,
-                (sq[1] * sq[2]).sqrt() * inv,
-                (sq[2] * sq[0]).sqrt() * inv,
-                (sq[0] * sq[1]).sqrt() * inv,
-            ],
+            value,
+            envelope: value,
         }
     }
 }
@@ -302,7 +389,7 @@ fn prism(
         return Ok(PrismIntegrals::default());
     }
     let (q0, q1) = corners(seq, k, f);
-    let edges = MovingEdges::new(q0, q1);
+    let edges = MovingTriangle::new(q0, q1);
     let mut out = PrismIntegrals {
         mid_area: edges.area(0.5),
         ..Default::default()
@@ -327,7 +414,7 @@ fn prism(
 
 /// One half interval `[l0, l1]` of one triangle.
 fn half_integrals(
-    edges: &MovingEdges,
+    edges: &MovingTriangle,
     q0: &[Vec3; 3],
     q1: &[Vec3; 3],
     opts: &LaplacianOptions,
@@ -342,16 +429,17 @@ fn half_integrals(
     ];
     match opts.spatial_dual {
         SpatialDual::Cotangent => {
-            let f = |l: f64| edges.cotangent_sample(l);
+            let f = CotangentIntegrand(edges);
             let (v, depth) = match opts.quadrature {
                 Quadrature::Adaptive { tol } => {
-                    let r = quadrature::adaptive(&f, l0, l1, tol)
+                    let r = quadrature::adaptive_integrand(&f, l0, l1, tol)
                         .map_err(|e| (e, COT_NAMES[e.component]))?;
-                    (r.value, Some(r.depth))
+                    (r.value, r.depth as u8)
                 }
-                Quadrature::Fixed { nodes } => {
-                    (quadrature::fixed(&|l| f(l).value, l0, l1, nodes), None)
-                }
+                Quadrature::Fixed { nodes } => (
+                    quadrature::fixed(&|l| f.value(l), l0, l1, nodes),
+                    NOT_ADAPTIVE,
+                ),
             };
             Ok(HalfIntegrals {
                 area: v[0],
@@ -360,21 +448,17 @@ fn half_integrals(
             })
         }
         SpatialDual::Barycentric => {
-            let f = |l: f64| {
-                let a = edges.area(l);
-                Sample {
-                    value: [a],
-                    envelope: [a],
-                }
-            };
+            let f = AreaIntegrand(edges);
             let (area, depth) = match opts.quadrature {
                 Quadrature::Adaptive { tol } => {
-                    let r = quadrature::adaptive(&f, l0, l1, tol).map_err(|e| (e, "area"))?;
-                    (r.value[0], Some(r.depth))
+                    let r =
+                        quadrature::adaptive_integrand(&f, l0, l1, tol).map_err(|e| (e, "area"))?;
+                    (r.value[0], r.depth as u8)
                 }
-                Quadrature::Fixed { nodes } => {
-                    (quadrature::fixed(&|l| f(l).value, l0, l1, nodes)[0], None)
-                }
+                Quadrature::Fixed { nodes } => (
+                    quadrature::fixed(&|l| f.value(l), l0, l1, nodes)[0],
+                    NOT_ADAPTIVE,
+                ),
             };
             let spatial = [0, 1, 2].map(|c| {
                 let (a, b) = (centroid_segment(q0, c), centroid_segment(q1, c));
@@ -447,13 +531,13 @@ pub fn segment_length_integral(a: Vec3, d: Vec3, l0: f64, l1: f64) -> f64 {
 
 fn quadrature_stats(prisms: &[PrismIntegrals]) -> QuadratureStats {
     let mut s = QuadratureStats::default();
-    for d in prisms
-        .iter()
-        .flat_map(|p| p.halves.iter().filter_map(|h| h.depth))
-    {
+    for h in prisms.iter().flat_map(|p| &p.halves) {
+        if h.depth == NOT_ADAPTIVE {
+            continue;
+        }
         s.integrations += 1;
-        s.bisected += usize::from(d > 0);
-        s.max_depth = s.max_depth.max(d);
+        s.bisected += usize::from(h.depth > 0);
+        s.max_depth = s.max_depth.max(u32::from(h.depth));
     }
     s
 }

@@ -250,10 +250,17 @@ impl Laplacian {
         opts.validate()?;
         let measures = DualMeasures::new(&seq, opts)?;
         let stiffness = stiffness_values(&seq, &template, &pattern, &measures);
-        let root_mass: Vec<f64> = measures.mass().par_iter().map(|m| m.sqrt()).collect();
-        let symmetric = scaled(&pattern, &stiffness, |r, c| root_mass[r] * root_mass[c]);
-        let mass = measures.mass();
-        let unsymmetric = scaled(&pattern, &stiffness, |r, _| mass[r]);
+        // Scale factors 1/sqrt(m) and 1/m (0 for a vertex without mass).
+        let inverse = |x: f64| if x == 0.0 { 0.0 } else { 1.0 / x };
+        let inv_root: Vec<f64> = measures
+            .mass()
+            .par_iter()
+            .map(|m| inverse(m.sqrt()))
+            .collect();
+        let inv_mass: Vec<f64> = measures.mass().par_iter().map(|&m| inverse(m)).collect();
+        // s_r * s_c is commutative, so L stays exactly symmetric.
+        let symmetric = scaled(&pattern, &stiffness, |r, c| inv_root[r] * inv_root[c]);
+        let unsymmetric = scaled(&pattern, &stiffness, |r, _| inv_mass[r]);
         let spatial_pattern = Arc::new(template.spatial_pattern()?);
         Ok(Laplacian {
             sequence: seq,
@@ -404,11 +411,11 @@ fn stiffness_values(
     values
 }
 
-/// `W[r][c] / denom(r, c)` on the pattern (zero where `denom` is zero).
+/// `W[r][c] * factor(r, c)` on the pattern.
 fn scaled(
     pattern: &SparsityPattern,
     stiffness: &[f64],
-    denom: impl Fn(usize, usize) -> f64 + Sync,
+    factor: impl Fn(usize, usize) -> f64 + Sync,
 ) -> Vec<f64> {
     let (indptr, indices) = (pattern.indptr(), pattern.indices());
     let mut out = vec![0.0; stiffness.len()];
@@ -423,8 +430,7 @@ fn scaled(
                 while indptr[r + 1] <= p {
                     r += 1;
                 }
-                let d = denom(r, indices[p] as usize);
-                *o = if d == 0.0 { 0.0 } else { stiffness[p] / d };
+                *o = stiffness[p] * factor(r, indices[p] as usize);
             }
         });
     out

@@ -221,6 +221,71 @@ impl NotConverged {
     }
 }
 
+/// An integrand of `N` components for [`adaptive_integrand`]: values
+/// everywhere, envelopes only where the scale `S` is computed.
+pub trait Integrand<const N: usize> {
+    /// The `N` integrand values at `x`.
+    fn value(&self, x: f64) -> [f64; N];
+    /// Values and envelopes at `x` (called at the 8 top-level nodes only).
+    fn sample(&self, x: f64) -> Sample<N>;
+    /// [`value`](Self::value) at `M` points (override to evaluate them side by side).
+    fn values<const M: usize>(&self, xs: &[f64; M]) -> [[f64; N]; M] {
+        xs.map(|x| self.value(x))
+    }
+    /// [`sample`](Self::sample) at `M` points.
+    fn samples<const M: usize>(&self, xs: &[f64; M]) -> [Sample<N>; M] {
+        xs.map(|x| self.sample(x))
+    }
+}
+
+/// The `M`-point rule mapped to `[a, b]`: nodes and weights.
+#[inline]
+fn mapped<const M: usize>(a: f64, b: f64) -> ([f64; M], [f64; M]) {
+    let g = gauss_legendre(M);
+    let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+    (
+        std::array::from_fn(|q| mid + half * g.nodes[q]),
+        std::array::from_fn(|q| half * g.weights[q]),
+    )
+}
+
+/// `sum_q w_q f(x_q)` of the `M`-point rule on `[a, b]`, points evaluated together.
+#[inline]
+fn rule<const M: usize, const N: usize>(f: &impl Integrand<N>, a: f64, b: f64) -> [f64; N] {
+    let (x, w) = mapped::<M>(a, b);
+    let v = f.values(&x);
+    let mut sum = [0.0; N];
+    for q in 0..M {
+        for c in 0..N {
+            sum[c] += w[q] * v[q][c];
+        }
+    }
+    sum
+}
+
+/// A closure returning [`Sample`]s as an [`Integrand`].
+struct SampleFn<'a, F>(&'a F);
+
+impl<F: Fn(f64) -> Sample<N>, const N: usize> Integrand<N> for SampleFn<'_, F> {
+    fn value(&self, x: f64) -> [f64; N] {
+        (self.0)(x).value
+    }
+    fn sample(&self, x: f64) -> Sample<N> {
+        (self.0)(x)
+    }
+}
+
+/// Adaptive Gauss–Legendre of SPEC §3.4 on `[a, b]` for `N` components at once,
+/// `f` giving values and envelopes together (see [`adaptive_integrand`]).
+pub fn adaptive<const N: usize>(
+    f: &impl Fn(f64) -> Sample<N>,
+    a: f64,
+    b: f64,
+    tol: f64,
+) -> Result<Integral<N>, NotConverged> {
+    adaptive_integrand(&SampleFn(f), a, b, tol)
+}
+
 /// Adaptive Gauss–Legendre of SPEC §3.4 on `[a, b]` for `N` components at once.
 ///
 /// Scale `S[c]` = 8-node integral of `envelope[c]` over `[a, b]`. A piece
@@ -228,32 +293,27 @@ impl NotConverged {
 /// `|Q8[c] - Q4[c]| <= tol * (y - x)/(b - a) * S[c]` (with `b - a = 1/2`, the
 /// SPEC's `(y-x)/(1/2)`), contributing `Q8[c]`; otherwise it is bisected, at most
 /// down to level [`MAX_DEPTH`].
-pub fn adaptive<const N: usize>(
-    f: &impl Fn(f64) -> Sample<N>,
+pub fn adaptive_integrand<const N: usize>(
+    f: &impl Integrand<N>,
     a: f64,
     b: f64,
     tol: f64,
 ) -> Result<Integral<N>, NotConverged> {
-    let (g4, g8) = (gauss_legendre(4), gauss_legendre(8));
-    let value_of = |x: f64| f(x).value;
     // Top level: the envelope shares the 8 nodes of the first Q8.
+    let (x8, w8) = mapped::<8>(a, b);
+    let samples = f.samples(&x8);
     let mut q8 = [0.0; N];
     let mut scale = [0.0; N];
-    let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
     for q in 0..8 {
-        let s = f(mid + half * g8.nodes[q]);
         for c in 0..N {
-            q8[c] += g8.weights[q] * s.value[c];
-            scale[c] += g8.weights[q] * s.envelope[c];
+            q8[c] += w8[q] * samples[q].value[c];
+            scale[c] += w8[q] * samples[q].envelope[c];
         }
     }
-    let q8 = q8.map(|v| v * half);
-    let scale = scale.map(|v| (v * half).abs());
-    let q4 = g4.integrate(&value_of, a, b);
+    let scale = scale.map(f64::abs);
+    let q4 = rule::<4, N>(f, a, b);
     let mut state = Adaptive {
-        f: &value_of,
-        g4,
-        g8,
+        f,
         // tol * (y-x)/(b-a) * S = (y-x) * bound_per_width
         bound_per_width: scale.map(|s| tol * s / (b - a)),
         sum: [0.0; N],
@@ -269,14 +329,12 @@ pub fn adaptive<const N: usize>(
 
 struct Adaptive<'a, F, const N: usize> {
     f: &'a F,
-    g4: &'a GaussLegendre,
-    g8: &'a GaussLegendre,
     bound_per_width: [f64; N],
     sum: [f64; N],
     depth: u32,
 }
 
-impl<F: Fn(f64) -> [f64; N], const N: usize> Adaptive<'_, F, N> {
+impl<F: Integrand<N>, const N: usize> Adaptive<'_, F, N> {
     /// Accepts the components of `active` (bit mask) that pass on `[a, b]`,
     /// recursing left then right for the others.
     fn accept_or_split(
@@ -312,8 +370,8 @@ impl<F: Fn(f64) -> [f64; N], const N: usize> Adaptive<'_, F, N> {
         }
         let m = 0.5 * (a + b);
         for (x, y) in [(a, m), (m, b)] {
-            let q4 = self.g4.integrate(self.f, x, y);
-            let q8 = self.g8.integrate(self.f, x, y);
+            let q4 = rule::<4, N>(self.f, x, y);
+            let q8 = rule::<8, N>(self.f, x, y);
             self.accept_or_split(x, y, level + 1, rest, q4, q8)?;
         }
         Ok(())

@@ -90,9 +90,9 @@ fn check_structure(lap: &Laplacian, name: &str) {
             );
             let want = sw[k * e + ei] / (lap.mass()[gi].sqrt() * lap.mass()[gj].sqrt());
             assert!((lap.symmetric().get(gi, gj) - want).abs() <= 1e-15 * want.abs());
-            assert_eq!(
-                lap.unsymmetric().get(gi, gj),
-                sw[k * e + ei] / lap.mass()[gi]
+            let want = sw[k * e + ei] / lap.mass()[gi];
+            assert!(
+                (lap.unsymmetric().get(gi, gj) - want).abs() <= 2.0 * f64::EPSILON * want.abs()
             );
         }
         for i in 0..v {
