@@ -53,6 +53,15 @@ struct FrameOperator {
     mass: Vec<f64>,
 }
 
+impl FrameOperator {
+    /// Stored entries, checked against the space-time pattern's spatial part.
+    fn nnz(&self) -> usize {
+        assert_eq!(self.indptr.len(), self.mass.len() + 1);
+        assert_eq!(self.indices.len(), self.values.len());
+        self.values.len()
+    }
+}
+
 /// The baseline: cotangent matrix from triplets and barycentric mass of one frame.
 fn per_frame_baseline(v: usize, tris: &[[u32; 3]], p: &[Vec3]) -> FrameOperator {
     let mut triplets: Vec<(u32, u32, f64)> = Vec::with_capacity(12 * tris.len());
@@ -155,6 +164,14 @@ fn main() {
             .expect("assembly")
             .stiffness()
             .nnz();
+        // The baseline builds the same spatial blocks: K (V + 2E) entries.
+        let spatial: usize = baseline(&seq).iter().map(FrameOperator::nnz).sum();
+        let (v, e, k) = (
+            seq.n_vertices(),
+            seq.connectivity().n_edges(),
+            seq.n_frames(),
+        );
+        assert_eq!(spatial, k * (v + 2 * e));
         let assemble = || {
             drop(std::hint::black_box(
                 Laplacian::new(seq.clone(), &opts).unwrap(),
