@@ -195,6 +195,33 @@ fn for_each_frame_mut<T: Send>(
         .for_each(|(k, block)| fill(k, block));
 }
 
+/// Refuses non-finite values: with valid input they arise only when `beta`
+/// is so extreme that `sqrt(beta)` or its inverse leaves the range of `f64`
+/// (e.g. a subnormal beta makes `L` overflow).
+fn check_finite(
+    name: &str,
+    values: &[f64],
+    pattern: &SparsityPattern,
+    n_vertices: usize,
+    beta: f64,
+) -> Result<()> {
+    let Some(p) = values.par_iter().position_first(|x| !x.is_finite()) else {
+        return Ok(());
+    };
+    // `values` is either per unknown (the mass) or per stored entry.
+    let row = if values.len() == pattern.n() {
+        p
+    } else {
+        pattern.indptr().partition_point(|&start| start <= p) - 1
+    };
+    Err(Error::invalid_argument(format!(
+        "beta = {beta:e} is outside the range the operator can represent: {name} is not finite \
+         at frame {} vertex {}",
+        row / n_vertices,
+        row % n_vertices
+    )))
+}
+
 /// The space-time Laplacian of one sequence (SPEC §4).
 ///
 /// Shapes: `n = V*K`; [`stiffness`](Self::stiffness), [`symmetric`](Self::symmetric)
@@ -261,6 +288,15 @@ impl Laplacian {
         // s_r * s_c is commutative, so L stays exactly symmetric.
         let symmetric = scaled(&pattern, &stiffness, |r, c| inv_root[r] * inv_root[c]);
         let unsymmetric = scaled(&pattern, &stiffness, |r, _| inv_mass[r]);
+        let n_vertices = seq.n_vertices();
+        for (name, values) in [
+            ("the mass", measures.mass()),
+            ("W", &stiffness[..]),
+            ("L", &symmetric[..]),
+            ("Delta_u", &unsymmetric[..]),
+        ] {
+            check_finite(name, values, &pattern, n_vertices, opts.beta)?;
+        }
         let spatial_pattern = Arc::new(template.spatial_pattern()?);
         Ok(Laplacian {
             sequence: seq,

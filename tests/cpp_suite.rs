@@ -32,7 +32,10 @@ fn try_run(cmd: &mut Command, what: &str) -> Result<String, String> {
     if out.status.success() {
         Ok(stdout)
     } else {
-        Err(format!("{what} failed ({}):\n{stdout}\n{stderr}", out.status))
+        Err(format!(
+            "{what} failed ({}):\n{stdout}\n{stderr}",
+            out.status
+        ))
     }
 }
 
@@ -75,7 +78,10 @@ fn host_triple() -> String {
 }
 
 fn have_cmake() -> bool {
-    Command::new("cmake").arg("--version").output().is_ok_and(|o| o.status.success())
+    Command::new("cmake")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success())
 }
 
 fn data_dir(root: &Path) -> PathBuf {
@@ -170,7 +176,10 @@ fn cmake_package_cpp_suite_and_examples() {
         "configure cpp_tests",
     );
     run(
-        cmake_command().arg("--build").arg(&cpp_build).args(["--parallel", "2"]),
+        cmake_command()
+            .arg("--build")
+            .arg(&cpp_build)
+            .args(["--parallel", "2"]),
         "build cpp_tests",
     );
     timed("cpp_tests configure + build", t);
@@ -205,12 +214,18 @@ fn cmake_package_cpp_suite_and_examples() {
         "configure examples",
     );
     run(
-        cmake_command().arg("--build").arg(&examples_build).args(["--parallel", "2"]),
+        cmake_command()
+            .arg("--build")
+            .arg(&examples_build)
+            .args(["--parallel", "2"]),
         "build examples",
     );
     failures.extend(
-        check_quickstart(&examples_build.join("quickstart"), "quickstart (find_package, shared)")
-            .err(),
+        check_quickstart(
+            &examples_build.join("quickstart"),
+            "quickstart (find_package, shared)",
+        )
+        .err(),
     );
     failures.extend(
         check_quickstart(

@@ -13,7 +13,10 @@ fn check_byte_size<T>(len: usize, name: &str) -> Result<()> {
     if bytes > isize::MAX as usize {
         return Err(Error::new(
             ErrorKind::SizeOverflow,
-            format!("`{name}`: {len} elements of {} bytes exceed the largest possible array", size_of::<T>()),
+            format!(
+                "`{name}`: {len} elements of {} bytes exceed the largest possible array",
+                size_of::<T>()
+            ),
         ));
     }
     Ok(())
