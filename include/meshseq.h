@@ -779,6 +779,39 @@ meshseq_status meshseq_arap_positions_f32(const struct meshseq_arap *session,
                                           size_t capacity);
 
 /**
+ * Static ARAP on one frame of a sequence (Sorkine–Alexa 2007, clamped
+ * cotangent weights of that frame): the handles move to their targets, the
+ * vertices outside the ROI stay, the rest follows as rigidly as possible.
+ * This is the edit a handle key frame gets inside a session.
+ *
+ * @param sequence  The sequence (borrowed).
+ * @param frame     Frame index < K whose positions are the rest shape.
+ * @param roi       #n_roi distinct vertex indices, or NULL for all vertices.
+ * @param n_roi     Size of `roi` (ignored when NULL).
+ * @param handles   #n_handles distinct ROI vertex indices.
+ * @param targets   #n_handles*3 doubles, their target positions.
+ * @param n_handles Number of handles (>= 1).
+ * @param opts      Options, or NULL: only kappa, tolerance, max_iterations and anchor_roi_boundary
+ *                  are used (beta and time_mode do not apply to one frame).
+ * @param out       Out: #V*3 doubles, the edited frame; `capacity` doubles.
+ * @param capacity  Capacity of `out`.
+ * @param stats     Out (may be NULL; struct_size set by the caller): what the run did.
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (named), MESHSEQ_ERR_BUFFER_TOO_SMALL,
+ *         MESHSEQ_ERR_UNANCHORED, MESHSEQ_ERR_NULL_ARGUMENT; on failure nothing is written.
+ */
+meshseq_status meshseq_arap_static_deform_f64(const struct meshseq_sequence *sequence,
+                                              size_t frame,
+                                              const uint32_t *roi,
+                                              size_t n_roi,
+                                              const uint32_t *handles,
+                                              const double *targets,
+                                              size_t n_handles,
+                                              const struct meshseq_arap_options *opts,
+                                              double *out,
+                                              size_t capacity,
+                                              struct meshseq_arap_stats *stats);
+
+/**
  * Fills `opts` with the defaults. @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
  */
 meshseq_status meshseq_factor_options_default(struct meshseq_factor_options *opts);

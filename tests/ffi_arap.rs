@@ -306,3 +306,74 @@ fn a_panic_in_deform_poisons_only_that_session() {
     meshseq_arap_free(b);
     meshseq_sequence_free(bar.seq);
 }
+
+#[test]
+fn static_frame_edit_meets_handles_and_refuses_bad_input() {
+    let bar = static_bar();
+    let y = |i: usize| bar.rest[3 * i + 1];
+    let handles: Vec<u32> = (0..bar.v as u32)
+        .filter(|&i| y(i as usize) > 0.95 || y(i as usize) < 0.05)
+        .collect();
+    let targets: Vec<f64> = handles
+        .iter()
+        .flat_map(|&i| {
+            let p = &bar.rest[3 * i as usize..3 * i as usize + 3];
+            let dx = if p[1] > 0.5 { 0.25 } else { 0.0 };
+            [p[0] + dx, p[1], p[2]]
+        })
+        .collect();
+    let mut out = vec![0.0; bar.v * 3];
+    let mut stats = new_stats();
+    let s = meshseq_arap_static_deform_f64(
+        bar.seq,
+        2,
+        ptr::null(),
+        0,
+        handles.as_ptr(),
+        targets.as_ptr(),
+        handles.len(),
+        ptr::null(),
+        out.as_mut_ptr(),
+        out.len(),
+        &mut stats,
+    );
+    assert_eq!(s, MESHSEQ_OK, "{}", last_message());
+    for (h, &i) in handles.iter().enumerate() {
+        for c in 0..3 {
+            assert!((out[3 * i as usize + c] - targets[3 * h + c]).abs() < 1e-4);
+        }
+    }
+    assert!(stats.energy > 0.0 && stats.iterations >= 1);
+    let mut untouched = vec![5.0; bar.v * 3];
+    let s = meshseq_arap_static_deform_f64(
+        bar.seq,
+        9,
+        ptr::null(),
+        0,
+        handles.as_ptr(),
+        targets.as_ptr(),
+        handles.len(),
+        ptr::null(),
+        untouched.as_mut_ptr(),
+        untouched.len(),
+        ptr::null_mut(),
+    );
+    assert_eq!(s, MESHSEQ_ERR_INVALID_ARGUMENT);
+    assert!(last_message().contains("frame 9"));
+    let s = meshseq_arap_static_deform_f64(
+        bar.seq,
+        0,
+        ptr::null(),
+        0,
+        handles.as_ptr(),
+        targets.as_ptr(),
+        handles.len(),
+        ptr::null(),
+        untouched.as_mut_ptr(),
+        10,
+        ptr::null_mut(),
+    );
+    assert_eq!(s, MESHSEQ_ERR_BUFFER_TOO_SMALL);
+    assert!(untouched.iter().all(|&x| x == 5.0));
+    meshseq_sequence_free(bar.seq);
+}

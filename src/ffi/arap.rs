@@ -570,3 +570,92 @@ pub extern "C" fn meshseq_arap_positions_f32(
         raw::copy_out(&p, out, capacity, "out")
     })
 }
+
+/// Static ARAP on one frame of a sequence (Sorkine–Alexa 2007, clamped
+/// cotangent weights of that frame): the handles move to their targets, the
+/// vertices outside the ROI stay, the rest follows as rigidly as possible.
+/// This is the edit a handle key frame gets inside a session.
+///
+/// @param sequence  The sequence (borrowed).
+/// @param frame     Frame index < K whose positions are the rest shape.
+/// @param roi       #n_roi distinct vertex indices, or NULL for all vertices.
+/// @param n_roi     Size of `roi` (ignored when NULL).
+/// @param handles   #n_handles distinct ROI vertex indices.
+/// @param targets   #n_handles*3 doubles, their target positions.
+/// @param n_handles Number of handles (>= 1).
+/// @param opts      Options, or NULL: only kappa, tolerance, max_iterations and anchor_roi_boundary
+///                  are used (beta and time_mode do not apply to one frame).
+/// @param out       Out: #V*3 doubles, the edited frame; `capacity` doubles.
+/// @param capacity  Capacity of `out`.
+/// @param stats     Out (may be NULL; struct_size set by the caller): what the run did.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (named), MESHSEQ_ERR_BUFFER_TOO_SMALL,
+///         MESHSEQ_ERR_UNANCHORED, MESHSEQ_ERR_NULL_ARGUMENT; on failure nothing is written.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_static_deform_f64(
+    sequence: *const meshseq_sequence,
+    frame: usize,
+    roi: *const u32,
+    n_roi: usize,
+    handles: *const u32,
+    targets: *const f64,
+    n_handles: usize,
+    opts: *const meshseq_arap_options,
+    out: *mut f64,
+    capacity: usize,
+    stats: *mut meshseq_arap_stats,
+) -> meshseq_status {
+    call_on("meshseq_arap_static_deform_f64", sequence, |seq| {
+        let o = raw::options(opts, meshseq_arap_options::default(), "opts")?.to_rust()?;
+        if frame >= seq.n_frames() {
+            return Err(Error::invalid_argument(format!(
+                "frame {frame} is out of range (K={})",
+                seq.n_frames()
+            )));
+        }
+        let struct_size = if stats.is_null() {
+            std::mem::size_of::<meshseq_arap_stats>()
+        } else {
+            // SAFETY: as in meshseq_arap_deform.
+            unsafe { stats.cast::<usize>().read_unaligned() }
+        };
+        check_stats_size(struct_size)?;
+        let need = checked_mul(seq.n_vertices(), 3, "3*V")?;
+        if capacity < need {
+            return Err(Error::new(
+                crate::ErrorKind::BufferTooSmall,
+                format!("`out` holds {capacity} doubles, {need} are needed"),
+            ));
+        }
+        let roi = if roi.is_null() {
+            None
+        } else {
+            Some(raw::slice(roi, n_roi, "roi")?)
+        };
+        let h = raw::slice(handles, n_handles, "handles")?;
+        let t = raw::slice(
+            targets,
+            checked_mul(n_handles, 3, "3*n_handles")?,
+            "targets",
+        )?;
+        let targets: Vec<Vec3> = t.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        let options = crate::arap::FrameEditOptions {
+            kappa: o.kappa,
+            tolerance: o.tolerance,
+            max_iterations: o.max_iterations,
+            anchor_roi_boundary: o.anchor_roi_boundary,
+        };
+        let (result, st) = super::threads::install(|| {
+            let editor = crate::arap::FrameEditor::new(
+                seq.connectivity(),
+                seq.frame(frame),
+                roi,
+                h,
+                &options,
+            )?;
+            editor.deform(&targets, None)
+        })?;
+        raw::copy_out(result.as_flattened(), out, capacity, "out")?;
+        raw::write_optional(stats, stats_out(&st, struct_size));
+        Ok(())
+    })
+}
