@@ -1,0 +1,166 @@
+//! The command line (clap derive): subcommands and their arguments.
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+/// Space-time Laplacian and space-time ARAP editing of triangle-mesh animations.
+///
+/// A sequence is a folder of OBJ files (one per frame, sorted by name, all
+/// with the same vertex order and faces).
+#[derive(Debug, Parser)]
+#[command(name = "meshseq", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Edit a procedural bending bar with several beta values and show the effect
+    /// (no input files needed).
+    Demo(DemoArgs),
+    /// Apply a space-time ARAP edit to an OBJ sequence.
+    Edit(EditArgs),
+    /// Write the space-time Laplacian of an OBJ sequence in Matrix Market format.
+    Laplacian(LaplacianArgs),
+    /// Counts, validation, bounding box and motion of an OBJ sequence.
+    Info(InfoArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct DemoArgs {
+    /// Output folder.
+    #[arg(long, default_value = "demo-out")]
+    pub out: PathBuf,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct EditArgs {
+    /// Folder of OBJ frames.
+    pub seq_dir: PathBuf,
+    /// The edit file (JSON; see the README).
+    #[arg(long, value_name = "EDIT.json")]
+    pub edit: PathBuf,
+    /// Output folder (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Time scale of the space-time metric (overrides the edit file).
+    #[arg(long, value_name = "B", value_parser = parse_beta)]
+    pub beta: Option<f64>,
+    /// Frame window K0:K1, inclusive (overrides the edit file).
+    #[arg(long, value_name = "K0:K1", value_parser = parse_window)]
+    pub window: Option<(usize, usize)>,
+    /// Do not anchor the window's first and last frames at rest (lets the edit
+    /// propagate through the whole window).
+    #[arg(long)]
+    pub no_temporal_anchors: bool,
+    /// Time coordinate: solved and discarded (free) or held at rest (fixed).
+    #[arg(long, value_enum)]
+    pub time: Option<TimeArg>,
+    /// Iteration limit of the ARAP solver (overrides the edit file).
+    #[arg(long, value_name = "N")]
+    pub max_iterations: Option<usize>,
+    /// View direction of the contact sheet (looking along -AXIS).
+    #[arg(long, value_enum, default_value_t = ViewAxis::Z)]
+    pub view: ViewAxis,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct LaplacianArgs {
+    /// Folder of OBJ frames.
+    pub seq_dir: PathBuf,
+    /// Time scale of the space-time metric, > 0.
+    #[arg(long, value_name = "B", value_parser = parse_beta)]
+    pub beta: f64,
+    /// Which matrix: stiffness W, symmetric Laplacian L = M^-1/2 W M^-1/2, or
+    /// unsymmetrised Lu = M^-1 W.
+    #[arg(long, value_enum, default_value_t = MatrixArg::W)]
+    pub matrix: MatrixArg,
+    /// Spatial dual cells.
+    #[arg(long, value_enum, default_value_t = DualArg::Cotangent)]
+    pub dual: DualArg,
+    /// Output file (.mtx); the mass vector goes beside it as FILE.mass.mtx.
+    #[arg(long, value_name = "FILE.mtx")]
+    pub out: PathBuf,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct InfoArgs {
+    /// Folder of OBJ frames.
+    pub seq_dir: PathBuf,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TimeArg {
+    Free,
+    Fixed,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MatrixArg {
+    #[value(name = "W")]
+    W,
+    #[value(name = "L")]
+    L,
+    #[value(name = "Lu")]
+    Lu,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DualArg {
+    Cotangent,
+    Barycentric,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ViewAxis {
+    X,
+    Y,
+    Z,
+}
+
+/// A finite beta > 0.
+fn parse_beta(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(b) if b.is_finite() && b > 0.0 => Ok(b),
+        Ok(b) => Err(format!("beta must be finite and > 0, got {b}")),
+        Err(_) => Err(format!("'{s}' is not a number")),
+    }
+}
+
+/// `K0:K1` with `K0 <= K1`.
+fn parse_window(s: &str) -> Result<(usize, usize), String> {
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("'{s}' is not K0:K1"))?;
+    let parse = |x: &str| {
+        x.trim()
+            .parse::<usize>()
+            .map_err(|_| format!("'{x}' in '{s}' is not a frame index"))
+    };
+    let (k0, k1) = (parse(a)?, parse(b)?);
+    if k0 > k1 {
+        return Err(format!("window {k0}:{k1} ends before it starts"));
+    }
+    Ok((k0, k1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn windows_parse() {
+        assert_eq!(parse_window("6:18"), Ok((6, 18)));
+        assert!(parse_window("6").is_err());
+        assert!(parse_window("9:3").is_err());
+        assert!(parse_window("a:3").is_err());
+    }
+
+    #[test]
+    fn command_line_is_consistent() {
+        use clap::CommandFactory;
+        Cli::command().debug_assert();
+    }
+}

@@ -1,0 +1,24 @@
+//! One module per subcommand.
+
+mod demo;
+mod edit;
+mod info;
+mod laplacian;
+
+use crate::cli::{Cli, Command};
+use crate::error::CliResult;
+
+/// Runs the parsed command line.
+pub fn run(cli: Cli) -> CliResult<()> {
+    match cli.command {
+        Command::Demo(args) => demo::run(&args),
+        Command::Edit(args) => edit::run(&args),
+        Command::Laplacian(args) => laplacian::run(&args),
+        Command::Info(args) => info::run(&args),
+    }
+}
+
+/// `[x, y, z]` with 6 significant digits, for printing.
+pub fn fmt_point(p: [f64; 3]) -> String {
+    format!("[{:.6}, {:.6}, {:.6}]", p[0], p[1], p[2])
+}

@@ -1,0 +1,79 @@
+//! The pictures the commands write: grids of shaded frames.
+
+use meshseq::MeshSequence;
+use meshseq::geometry::Vec3;
+
+use crate::cli::ViewAxis;
+use crate::render::sheet::{Sheet, TILE_BACKGROUND};
+use crate::render::{Image, Rgb, View, bounding_box, mark_points, render_mesh};
+
+/// Surface colour of rest (original) frames.
+pub const ORIGINAL: Rgb = [150, 160, 175];
+/// Surface colour of edited frames.
+pub const EDITED: Rgb = [95, 150, 220];
+/// Handle markers.
+pub const HANDLE: Rgb = [220, 40, 30];
+/// Tile size in pixels.
+pub const TILE: usize = 180;
+
+/// One row of a sheet: a label, the `K x V` positions it shows, its colour.
+pub struct Row<'a> {
+    pub label: String,
+    pub positions: &'a [Vec3],
+    pub colour: Rgb,
+}
+
+/// A sheet with one row per `rows` entry and one column per frame of
+/// `frames`; all tiles share one view fitted to everything shown, so sizes
+/// and positions compare across tiles. `handles` are `(frame, vertices)`
+/// marked in every row's tile of that frame.
+pub fn frames_sheet(
+    seq: &MeshSequence,
+    rows: &[Row<'_>],
+    frames: std::ops::RangeInclusive<usize>,
+    handles: &[(usize, Vec<u32>)],
+    axis: ViewAxis,
+) -> Image {
+    let v = seq.n_vertices();
+    let shown = rows.iter().flat_map(|r| {
+        frames
+            .clone()
+            .map(move |k| &r.positions[k * v..(k + 1) * v])
+    });
+    let view = View::fit(axis, bounding_box(shown), TILE, TILE);
+    let triangles = seq.connectivity().triangles();
+    let tiles = rows
+        .iter()
+        .map(|row| {
+            frames
+                .clone()
+                .map(|k| {
+                    let frame = &row.positions[k * v..(k + 1) * v];
+                    let mut tile =
+                        render_mesh(frame, triangles, &view, row.colour, TILE_BACKGROUND);
+                    for (_, vertices) in handles.iter().filter(|(f, _)| *f == k) {
+                        let points: Vec<Vec3> =
+                            vertices.iter().map(|&i| frame[i as usize]).collect();
+                        mark_points(&mut tile, &view, &points, 3, HANDLE);
+                    }
+                    tile
+                })
+                .collect()
+        })
+        .collect();
+    let column_labels = frames
+        .map(|k| {
+            if handles.iter().any(|(f, _)| *f == k) {
+                format!("key {k}")
+            } else {
+                format!("{k}")
+            }
+        })
+        .collect();
+    Sheet {
+        row_labels: rows.iter().map(|r| r.label.clone()).collect(),
+        column_labels,
+        tiles,
+    }
+    .compose()
+}

@@ -1,0 +1,49 @@
+//! The ARAP progress bar: iteration and energy on a terminal, nothing when
+//! stderr is redirected (logs and tests stay clean).
+
+use std::io::IsTerminal;
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use meshseq::arap::Progress;
+
+/// A bar over the iteration limit; hidden unless stderr is a terminal.
+pub struct IterationBar {
+    bar: ProgressBar,
+}
+
+impl IterationBar {
+    /// A bar for up to `max_iterations` iterations, prefixed by `label`.
+    pub fn new(label: &str, max_iterations: usize) -> Self {
+        let bar = ProgressBar::with_draw_target(
+            Some(max_iterations as u64),
+            if std::io::stderr().is_terminal() {
+                ProgressDrawTarget::stderr()
+            } else {
+                ProgressDrawTarget::hidden()
+            },
+        );
+        // The template is a constant, so it always parses.
+        if let Ok(style) =
+            ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} iterations  {msg}")
+        {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar.set_prefix(label.to_string());
+        IterationBar { bar }
+    }
+
+    /// Shows one iteration's numbers; always lets the solve go on.
+    pub fn update(&self, p: Progress) -> bool {
+        self.bar.set_position(p.iteration as u64);
+        self.bar.set_message(format!(
+            "energy {:.4e}  largest change {:.2e}",
+            p.energy, p.max_change
+        ));
+        true
+    }
+
+    /// Removes the bar.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
