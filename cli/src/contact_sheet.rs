@@ -5,7 +5,7 @@ use meshseq::geometry::Vec3;
 
 use crate::cli::ViewAxis;
 use crate::render::sheet::{Sheet, TILE_BACKGROUND};
-use crate::render::{Image, Rgb, View, bounding_box, mark_points, render_mesh};
+use crate::render::{Image, Rgb, View, aspect_ratio, bounding_box, mark_points, render_mesh};
 
 /// Surface colour of rest (original) frames.
 pub const ORIGINAL: Rgb = [150, 160, 175];
@@ -13,8 +13,18 @@ pub const ORIGINAL: Rgb = [150, 160, 175];
 pub const EDITED: Rgb = [95, 150, 220];
 /// Handle markers.
 pub const HANDLE: Rgb = [220, 40, 30];
-/// Tile size in pixels.
-pub const TILE: usize = 180;
+/// Tile height in pixels; the width follows the shown box's aspect ratio
+/// (within limits), so tall figures get narrow tiles.
+pub const TILE_HEIGHT: usize = 220;
+
+/// `(width, height)` of a tile for content of aspect ratio `aspect`.
+pub fn tile_size(aspect: f64) -> (usize, usize) {
+    let width = (TILE_HEIGHT as f64 * aspect * 1.05).round();
+    (
+        width.clamp(60.0, 2.0 * TILE_HEIGHT as f64) as usize,
+        TILE_HEIGHT,
+    )
+}
 
 /// One row of a sheet: a label, the `K x V` positions it shows, its colour.
 pub struct Row<'a> {
@@ -40,7 +50,9 @@ pub fn frames_sheet(
             .clone()
             .map(move |k| &r.positions[k * v..(k + 1) * v])
     });
-    let view = View::fit(axis, bounding_box(shown), TILE, TILE);
+    let bbox = bounding_box(shown);
+    let (width, height) = tile_size(aspect_ratio(axis, bbox));
+    let view = View::fit(axis, bbox, width, height);
     let triangles = seq.connectivity().triangles();
     let tiles = rows
         .iter()

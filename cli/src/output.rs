@@ -75,10 +75,17 @@ impl StagedOutput {
         Ok(())
     }
 
-    /// Renames every staged file to its final name.
+    /// Renames every staged file to its final name. If one rename fails, the
+    /// files already renamed are removed again (and the rest dropped), so
+    /// the folder never holds part of this command's output.
     pub fn commit(mut self) -> CliResult<Vec<PathBuf>> {
-        for (tmp, path) in &self.files {
-            fs::rename(tmp, path).map_err(|e| io_error(path, e))?;
+        for (n, (tmp, path)) in self.files.iter().enumerate() {
+            if let Err(e) = fs::rename(tmp, path) {
+                for (_, done) in &self.files[..n] {
+                    let _ = fs::remove_file(done);
+                }
+                return Err(io_error(path, e));
+            }
         }
         self.committed = true;
         Ok(self.files.iter().map(|(_, p)| p.clone()).collect())
@@ -124,6 +131,23 @@ mod tests {
             assert!(!dir.join("x.txt").exists());
         }
         assert!(!root.path().join("a").exists());
+    }
+
+    #[test]
+    fn a_failed_rename_takes_back_the_others() {
+        let root = tempfile::tempdir().unwrap();
+        // A folder where the second file should go makes its rename fail.
+        fs::create_dir_all(root.path().join("y.txt/inside")).unwrap();
+        let mut out = StagedOutput::new();
+        out.write(&root.path().join("x.txt"), b"1").unwrap();
+        out.write(&root.path().join("y.txt"), b"2").unwrap();
+        assert!(out.commit().is_err());
+        let mut names: Vec<_> = fs::read_dir(root.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        names.sort();
+        assert_eq!(names, vec![std::ffi::OsString::from("y.txt")]);
     }
 
     #[test]

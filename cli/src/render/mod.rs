@@ -117,27 +117,9 @@ pub struct View {
 impl View {
     /// The view along `axis` that fits the box `[lo, hi]` into a
     /// `width x height` picture with a margin of 6% of its smaller side.
-    pub fn fit(axis: ViewAxis, (lo, hi): (Vec3, Vec3), width: usize, height: usize) -> View {
-        // Right-handed: right x up = toward the viewer; Y is up except when
-        // looking down the Y axis.
-        let basis = match axis {
-            ViewAxis::Z => [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-            ViewAxis::X => [[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]],
-            ViewAxis::Y => [[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]],
-        };
-        let (mut umin, mut umax, mut vmin, mut vmax) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-        for corner in 0..8 {
-            let p = [
-                if corner & 1 == 0 { lo[0] } else { hi[0] },
-                if corner & 2 == 0 { lo[1] } else { hi[1] },
-                if corner & 4 == 0 { lo[2] } else { hi[2] },
-            ];
-            let (u, v) = (dot(p, basis[0]), dot(p, basis[1]));
-            umin = umin.min(u);
-            umax = umax.max(u);
-            vmin = vmin.min(v);
-            vmax = vmax.max(v);
-        }
+    pub fn fit(axis: ViewAxis, bbox: (Vec3, Vec3), width: usize, height: usize) -> View {
+        let basis = basis(axis);
+        let [umin, umax, vmin, vmax] = screen_extent(&basis, bbox);
         let margin = 0.06 * width.min(height) as f64;
         let span = |a: f64, b: f64| (b - a).max(1e-300);
         let scale = ((width as f64 - 2.0 * margin) / span(umin, umax))
@@ -164,6 +146,38 @@ impl View {
             d,
         ]
     }
+}
+
+/// Screen right, screen up and toward-the-viewer directions of a view from
+/// the positive side of `axis`. Right-handed (right x up = toward the
+/// viewer); Y is up except when looking down the Y axis.
+fn basis(axis: ViewAxis) -> [Vec3; 3] {
+    match axis {
+        ViewAxis::Z => [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        ViewAxis::X => [[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]],
+        ViewAxis::Y => [[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]],
+    }
+}
+
+/// `[umin, umax, vmin, vmax]`: the screen-plane extent of a box.
+fn screen_extent(basis: &[Vec3; 3], (lo, hi): (Vec3, Vec3)) -> [f64; 4] {
+    let mut e = [f64::MAX, f64::MIN, f64::MAX, f64::MIN];
+    for corner in 0..8 {
+        let p = [
+            if corner & 1 == 0 { lo[0] } else { hi[0] },
+            if corner & 2 == 0 { lo[1] } else { hi[1] },
+            if corner & 4 == 0 { lo[2] } else { hi[2] },
+        ];
+        let (u, v) = (dot(p, basis[0]), dot(p, basis[1]));
+        e = [e[0].min(u), e[1].max(u), e[2].min(v), e[3].max(v)];
+    }
+    e
+}
+
+/// Width over height of a box seen along `axis` (for sizing tiles).
+pub fn aspect_ratio(axis: ViewAxis, bbox: (Vec3, Vec3)) -> f64 {
+    let [umin, umax, vmin, vmax] = screen_extent(&basis(axis), bbox);
+    (umax - umin).max(1e-300) / (vmax - vmin).max(1e-300)
 }
 
 /// Light direction (unit): from the upper left, in front (view coordinates:
