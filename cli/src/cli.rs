@@ -46,7 +46,7 @@ pub struct EditArgs {
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Time scale of the space-time metric (overrides the edit file).
-    #[arg(long, value_name = "B", value_parser = parse_beta)]
+    #[arg(long, value_name = "B", value_parser = parse_beta, allow_negative_numbers = true)]
     pub beta: Option<f64>,
     /// Frame window K0:K1, inclusive (overrides the edit file).
     #[arg(long, value_name = "K0:K1", value_parser = parse_window)]
@@ -71,7 +71,7 @@ pub struct LaplacianArgs {
     /// Folder of OBJ frames.
     pub seq_dir: PathBuf,
     /// Time scale of the space-time metric, > 0.
-    #[arg(long, value_name = "B", value_parser = parse_beta)]
+    #[arg(long, value_name = "B", value_parser = parse_beta, allow_negative_numbers = true)]
     pub beta: f64,
     /// Which matrix: stiffness W, symmetric Laplacian L = M^-1/2 W M^-1/2, or
     /// unsymmetrised Lu = M^-1 W.
