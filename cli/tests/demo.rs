@@ -51,7 +51,7 @@ fn demo_writes_sequences_and_a_picture_showing_beta() {
                 drawn > t.len() / 20,
                 "tile ({r}, {c}) is nearly empty: {drawn}"
             );
-            let handles = t.iter().any(|&p| p == HANDLE);
+            let handles = t.contains(&HANDLE);
             assert_eq!(handles, c == 3, "handle marks in tile ({r}, {c})");
         }
     }

@@ -101,12 +101,13 @@ fn stiffness_and_mass_round_trip_bit_for_bit() {
     assert_eq!(file.entries.len(), file.declared_nnz);
     let (p, values) = (w.pattern(), w.values());
     for r in 0..w.n() {
-        for e in p.indptr()[r]..p.indptr()[r + 1] {
-            let c = p.indices()[e] as usize;
+        let row = p.indptr()[r]..p.indptr()[r + 1];
+        for (&c, value) in p.indices()[row.clone()].iter().zip(&values[row]) {
+            let c = c as usize;
             if c <= r {
                 assert_eq!(
                     file.entries[&(r, c)].to_bits(),
-                    values[e].to_bits(),
+                    value.to_bits(),
                     "W[{r}][{c}]"
                 );
             } else {
@@ -170,11 +171,12 @@ fn unsymmetric_laplacian_is_written_in_full_with_the_barycentric_dual() {
     assert_eq!(file.declared_nnz, lu.nnz());
     let (p, values) = (lu.pattern(), lu.values());
     for r in [0, 5, lu.n() - 1] {
-        for e in p.indptr()[r]..p.indptr()[r + 1] {
-            let c = p.indices()[e] as usize;
+        let row = p.indptr()[r]..p.indptr()[r + 1];
+        for (&c, value) in p.indices()[row.clone()].iter().zip(&values[row]) {
+            let c = c as usize;
             assert_eq!(
                 file.entries[&(r, c)].to_bits(),
-                values[e].to_bits(),
+                value.to_bits(),
                 "Lu[{r}][{c}]"
             );
         }

@@ -126,10 +126,7 @@ impl Picture {
     /// The tiles, found by their background colour: maximal runs of pixel
     /// columns (and rows) that contain it. Returns `(x, width)` runs and
     /// `(y, height)` runs.
-    pub fn tile_grid(
-        &self,
-        tile_background: [u8; 3],
-    ) -> (Vec<(usize, usize)>, Vec<(usize, usize)>) {
+    pub fn tile_grid(&self, tile_background: [u8; 3]) -> (Vec<Run>, Vec<Run>) {
         let cols: Vec<bool> = (0..self.width)
             .map(|x| (0..self.height).any(|y| self.pixel(x, y) == tile_background))
             .collect();
@@ -148,7 +145,10 @@ impl Picture {
     }
 }
 
-fn runs(flags: &[bool]) -> Vec<(usize, usize)> {
+/// `(start, length)` of a run of pixels.
+pub type Run = (usize, usize);
+
+fn runs(flags: &[bool]) -> Vec<Run> {
     let mut out = Vec::new();
     let mut start = None;
     for (i, &f) in flags.iter().chain([false].iter()).enumerate() {
