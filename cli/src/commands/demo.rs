@@ -84,16 +84,15 @@ pub fn run(args: &DemoArgs) -> CliResult<()> {
         FRAMES - 1
     );
     for beta in BETAS {
-        say!(
-            "  {}/        the edited sequence at beta {beta} (frame-000.obj ..)",
-            beta_dir(beta)
-        );
+        let dir = format!("{}/", beta_dir(beta));
+        say!("  {dir:<17}the edited sequence at beta {beta} (frame-000.obj ..)");
     }
-    say!("  rest/            the unedited bar; edit.json the edit, so that");
+    say!("  {:<17}the unedited bar, and edit.json the edit:", "rest/");
     say!(
-        "                   meshseq edit {0}/rest --edit {0}/edit.json --out {0}/edit --beta 1  reproduces a row",
+        "  meshseq edit {0}/rest --edit {0}/edit.json --out {0}/edit --beta 10",
         args.out.display()
     );
+    say!("  reproduces the beta=10 row.");
     Ok(())
 }
 
