@@ -13,10 +13,10 @@ bash scripts/install-deps.sh
 
 step "formatting and lints"
 cargo fmt --all -- --check
-cargo clippy --locked --all-targets -- -D warnings
+cargo clippy --locked --workspace --all-targets -- -D warnings
 
 step "generated header"
 bash scripts/check-header.sh
 
 step "Rust and C/C++ tests"
-cargo test --release --locked
+cargo test --release --locked --workspace
