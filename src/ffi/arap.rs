@@ -426,14 +426,17 @@ pub extern "C" fn meshseq_arap_reset(session: *mut meshseq_arap) -> meshseq_stat
     })
 }
 
-fn check_stats_size(struct_size: usize) -> Result<()> {
-    if struct_size != std::mem::size_of::<meshseq_arap_stats>() {
+/// The struct_size of a caller's stats struct (ours when NULL), which must
+/// be this library's: the stats are written whole.
+fn stats_size(stats: *const meshseq_arap_stats) -> Result<usize> {
+    let size = raw::struct_size(stats).unwrap_or(std::mem::size_of::<meshseq_arap_stats>());
+    if size != std::mem::size_of::<meshseq_arap_stats>() {
         return Err(Error::invalid_argument(format!(
-            "stats.struct_size is {struct_size}; this library's meshseq_arap_stats is {} bytes",
+            "stats.struct_size is {size}; this library's meshseq_arap_stats is {} bytes",
             std::mem::size_of::<meshseq_arap_stats>()
         )));
     }
-    Ok(())
+    Ok(size)
 }
 
 fn stats_out(st: &ArapStats, struct_size: usize) -> meshseq_arap_stats {
@@ -472,14 +475,7 @@ pub extern "C" fn meshseq_arap_deform(
     stats: *mut meshseq_arap_stats,
 ) -> meshseq_status {
     call_on_mut("meshseq_arap_deform", session, |s| {
-        let struct_size = if stats.is_null() {
-            std::mem::size_of::<meshseq_arap_stats>()
-        } else {
-            // SAFETY: a non-NULL stats pointer points to a meshseq_arap_stats whose
-            // struct_size the caller initialised (the documented contract).
-            unsafe { stats.cast::<usize>().read_unaligned() }
-        };
-        check_stats_size(struct_size)?;
+        let struct_size = stats_size(stats)?;
         let user = UserData(user_data);
         let mut forward = move |p: Progress| -> bool {
             let Some(f) = progress else { return true };
@@ -560,14 +556,7 @@ pub extern "C" fn meshseq_arap_positions_f32(
     capacity: usize,
 ) -> meshseq_status {
     call_on("meshseq_arap_positions_f32", session, |s| {
-        let p: Vec<f32> = s
-            .session
-            .positions()
-            .as_flattened()
-            .iter()
-            .map(|&x| x as f32)
-            .collect();
-        raw::copy_out(&p, out, capacity, "out")
+        raw::copy_out_f32(s.session.positions().as_flattened(), out, capacity, "out")
     })
 }
 
@@ -612,13 +601,7 @@ pub extern "C" fn meshseq_arap_static_deform_f64(
                 seq.n_frames()
             )));
         }
-        let struct_size = if stats.is_null() {
-            std::mem::size_of::<meshseq_arap_stats>()
-        } else {
-            // SAFETY: as in meshseq_arap_deform.
-            unsafe { stats.cast::<usize>().read_unaligned() }
-        };
-        check_stats_size(struct_size)?;
+        let struct_size = stats_size(stats)?;
         let need = checked_mul(seq.n_vertices(), 3, "3*V")?;
         if capacity < need {
             return Err(Error::new(

@@ -29,10 +29,6 @@ impl<T> Handle<T> {
     pub(crate) fn get(&self) -> &T {
         &self.value
     }
-
-    pub(crate) fn get_mut(&mut self) -> &mut T {
-        &mut self.value
-    }
 }
 
 /// Access to the [`Handle`] inside an opaque C handle type.
@@ -110,29 +106,7 @@ pub(crate) fn call_on<H: Opaque>(
         return null_argument(entry, H::NAME);
     };
     let handle = h.handle();
-    if handle.poisoned.load(Ordering::Acquire) {
-        last_error::set_message(&format!(
-            "{entry}: the {} was poisoned by an earlier internal error",
-            H::NAME
-        ));
-        return MESHSEQ_ERR_POISONED;
-    }
-    match catch_unwind(AssertUnwindSafe(|| {
-        fault_point(entry);
-        body(handle.get())
-    })) {
-        Ok(Ok(())) => MESHSEQ_OK,
-        Ok(Err(e)) => fail(&e),
-        Err(payload) => {
-            handle.poisoned.store(true, Ordering::Release);
-            last_error::set_message(&format!(
-                "internal error in {entry}: {}; the {} is now poisoned",
-                panic_text(&*payload),
-                H::NAME
-            ));
-            MESHSEQ_ERR_INTERNAL
-        }
-    }
+    guarded(entry, H::NAME, &handle.poisoned, || body(handle.get()))
 }
 
 /// As [`call_on`] for calls that change the handle (`ptr` is `*mut`): the
@@ -148,26 +122,35 @@ pub(crate) fn call_on_mut<H: OpaqueMut>(
     let Some(h) = (unsafe { ptr.as_mut() }) else {
         return null_argument(entry, H::NAME);
     };
-    let handle = h.handle_mut();
-    if handle.poisoned.load(Ordering::Acquire) {
+    let Handle { value, poisoned } = h.handle_mut();
+    guarded(entry, H::NAME, poisoned, || body(value))
+}
+
+/// The panic boundary of a call on a handle named `name` with poison flag
+/// `poisoned`.
+fn guarded(
+    entry: &'static str,
+    name: &str,
+    poisoned: &AtomicBool,
+    body: impl FnOnce() -> Result<()>,
+) -> meshseq_status {
+    if poisoned.load(Ordering::Acquire) {
         last_error::set_message(&format!(
-            "{entry}: the {} was poisoned by an earlier internal error",
-            H::NAME
+            "{entry}: the {name} was poisoned by an earlier internal error"
         ));
         return MESHSEQ_ERR_POISONED;
     }
     match catch_unwind(AssertUnwindSafe(|| {
         fault_point(entry);
-        body(handle.get_mut())
+        body()
     })) {
         Ok(Ok(())) => MESHSEQ_OK,
         Ok(Err(e)) => fail(&e),
         Err(payload) => {
-            handle.poisoned.store(true, Ordering::Release);
+            poisoned.store(true, Ordering::Release);
             last_error::set_message(&format!(
-                "internal error in {entry}: {}; the {} is now poisoned",
-                panic_text(&*payload),
-                H::NAME
+                "internal error in {entry}: {}; the {name} is now poisoned",
+                panic_text(&*payload)
             ));
             MESHSEQ_ERR_INTERNAL
         }

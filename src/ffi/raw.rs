@@ -65,6 +65,28 @@ pub(crate) fn copy_out<T: Copy>(src: &[T], dst: *mut T, cap: usize, name: &str) 
     Ok(())
 }
 
+/// As [`copy_out`], rounding doubles to floats.
+pub(crate) fn copy_out_f32(src: &[f64], dst: *mut f32, cap: usize, name: &str) -> Result<()> {
+    if cap < src.len() {
+        return Err(Error::new(
+            ErrorKind::BufferTooSmall,
+            format!("`{name}` holds {cap} elements, {} are needed", src.len()),
+        ));
+    }
+    let out = slice_mut(dst, src.len(), name)?;
+    out.iter_mut().zip(src).for_each(|(o, &x)| *o = x as f32);
+    Ok(())
+}
+
+/// The `struct_size` a caller set in the struct at `ptr` (`None` for NULL).
+/// `T` must start with a `size_t struct_size` field.
+pub(crate) fn struct_size<T>(ptr: *const T) -> Option<usize> {
+    // SAFETY: a non-NULL pointer to an options or stats struct points to a
+    // struct whose first field, `size_t struct_size`, the caller initialised
+    // (the documented contract of every such argument).
+    (!ptr.is_null()).then(|| unsafe { ptr.cast::<usize>().read_unaligned() })
+}
+
 /// Writes `value` through the out-pointer `ptr` (argument `name`).
 pub(crate) fn write<T>(ptr: *mut T, value: T, name: &str) -> Result<()> {
     if ptr.is_null() {
@@ -94,9 +116,7 @@ pub(crate) fn options<T: Copy>(ptr: *const T, default: T, name: &str) -> Result<
     if ptr.is_null() {
         return Ok(default);
     }
-    // SAFETY: a non-NULL options pointer points to a struct that starts with
-    // an initialised `size_t struct_size` (the documented contract).
-    let size = unsafe { ptr.cast::<usize>().read_unaligned() };
+    let size = struct_size(ptr).unwrap_or(0);
     if size < size_of::<usize>() || size > size_of::<T>() {
         return Err(Error::invalid_argument(format!(
             "`{name}`.struct_size is {size}; this library's struct is {} bytes (set it with the _options_default function)",

@@ -372,12 +372,7 @@ pub extern "C" fn meshseq_sequence_frame_positions_f32(
     capacity: usize,
 ) -> meshseq_status {
     call_on("meshseq_sequence_frame_positions_f32", sequence, |s| {
-        let p: Vec<f32> = frame_of(s, frame)?
-            .as_flattened()
-            .iter()
-            .map(|&x| x as f32)
-            .collect();
-        raw::copy_out(&p, out, capacity, "out")
+        raw::copy_out_f32(frame_of(s, frame)?.as_flattened(), out, capacity, "out")
     })
 }
 
