@@ -46,6 +46,9 @@ pub fn parse_obj(text: &str, name: &str) -> Result<ObjMesh> {
             ));
         }
     };
+    if object.vertices.is_empty() {
+        return Err(Error::new(ErrorKind::Parse, format!("{name}: no vertices")));
+    }
     let positions: Vec<Vec3> = object.vertices.iter().map(|v| [v.x, v.y, v.z]).collect();
     let mut triangles = Vec::new();
     for shape in object.geometry.iter().flat_map(|g| &g.shapes) {
@@ -180,6 +183,14 @@ mod tests {
         let mesh = parse_obj(&text, "t.obj").unwrap();
         assert_eq!(mesh.positions, positions);
         assert_eq!(mesh.triangles, triangles);
+    }
+
+    #[test]
+    fn an_object_without_vertices_is_an_error() {
+        // Found by fuzzing: an `o` line alone parsed as an empty mesh.
+        let e = parse_obj("o  0 \n", "empty.obj").unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::Parse);
+        assert_eq!(e.message(), "empty.obj: no vertices");
     }
 
     #[test]
