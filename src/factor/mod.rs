@@ -14,6 +14,7 @@
 //! factorisation, and the pivot check below can read the permuted diagonal.
 
 mod ordering;
+mod solve;
 mod system;
 
 use std::sync::Arc;
@@ -541,15 +542,25 @@ impl Factor {
         }
         let perm = &self.analysis.perm;
         let mut x = try_vec(want, 0.0)?;
-        for (xc, bc) in x.chunks_exact_mut(n).zip(rhs.chunks_exact(n)) {
-            for (xi, &f) in xc.iter_mut().zip(perm) {
-                *xi = bc[f];
+        // Supernodal solves run on row-major right-hand sides (see `solve.rs`),
+        // simplicial ones on faer's column-major layout.
+        let row_major = matches!(self.analysis.chol.raw(), SymbolicCholeskyRaw::Supernodal(_));
+        let at = |c: usize, col: usize| {
+            if row_major {
+                c * nrhs + col
+            } else {
+                col * n + c
+            }
+        };
+        for (col, bc) in rhs.chunks_exact(n).enumerate() {
+            for (c, &f) in perm.iter().enumerate() {
+                x[at(c, col)] = bc[f];
             }
         }
         self.solve_permuted(&mut x, nrhs)?;
-        for (oc, xc) in out.chunks_exact_mut(n).zip(x.chunks_exact(n)) {
-            for (&xi, &f) in xc.iter().zip(perm) {
-                oc[f] = xi;
+        for (col, oc) in out.chunks_exact_mut(n).enumerate() {
+            for (c, &f) in perm.iter().enumerate() {
+                oc[f] = x[at(c, col)];
             }
         }
         Ok(())
@@ -562,32 +573,25 @@ impl Factor {
         Ok(out)
     }
 
-    /// `L L^T x = b` in permuted order, in place, with a per-call workspace.
+    /// `L L^T x = b` in permuted order, in place, with a per-call workspace
+    /// (`x`: row-major `n x nrhs` for a supernodal factor, column-major for
+    /// a simplicial one).
     fn solve_permuted(&self, x: &mut [f64], nrhs: usize) -> Result<()> {
         let a = &self.analysis;
         let n = a.n();
-        let par = a.par;
-        let x = MatMut::from_column_major_slice_mut(x, n, nrhs);
         match a.chol.raw() {
             SymbolicCholeskyRaw::Simplicial(s) => {
                 let req = s.solve_in_place_scratch::<f64>(nrhs);
                 let mut mem = MemBuffer::try_new(req).map_err(|_| oom("solve workspace"))?;
                 simplicial::SimplicialLltRef::new(s, &self.l_values).solve_in_place_with_conj(
                     Conj::No,
-                    x,
-                    par,
+                    MatMut::from_column_major_slice_mut(x, n, nrhs),
+                    a.par,
                     MemStack::new(&mut mem),
                 );
             }
             SymbolicCholeskyRaw::Supernodal(s) => {
-                let req = s.solve_in_place_scratch::<f64>(nrhs, par);
-                let mut mem = MemBuffer::try_new(req).map_err(|_| oom("solve workspace"))?;
-                supernodal::SupernodalLltRef::new(s, &self.l_values).solve_in_place_with_conj(
-                    Conj::No,
-                    x,
-                    par,
-                    MemStack::new(&mut mem),
-                );
+                solve::supernodal_solve(s, &self.l_values, x, nrhs, a.par);
             }
         }
         Ok(())
