@@ -79,10 +79,13 @@ fn median(mut t: Vec<f64>) -> f64 {
     t[t.len() / 2]
 }
 
+/// Median time of `runs` calls of `f`, and the last result. Each result is
+/// dropped before the next call, so at most one (large) factor is alive.
 fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     let mut times = Vec::with_capacity(runs);
     let mut last = None;
     for _ in 0..runs {
+        drop(last.take());
         let t0 = Instant::now();
         let out = f();
         times.push(t0.elapsed().as_secs_f64());
@@ -262,18 +265,22 @@ fn opts_label(o: &FactorOptions) -> String {
     )
 }
 
-/// Every ordering/parallel variant, end to end (analysis + numeric) first.
+/// Ordering and parallel variants, end to end (analysis + numeric) first.
 fn study(s: &CsrMatrix, mass: &[f64], v: usize, case: &Case, runs: usize) {
-    let mut variants = Vec::new();
-    for ordering in [Ordering::Metis, Ordering::MetisFrameGraph, Ordering::Amd] {
-        for parallel in [false, true] {
-            variants.push(FactorOptions {
+    // Every ordering sequentially, and the parallel mode with the default ordering.
+    let mut variants: Vec<FactorOptions> =
+        [Ordering::Metis, Ordering::MetisFrameGraph, Ordering::Amd]
+            .into_iter()
+            .map(|ordering| FactorOptions {
                 ordering,
                 supernodal: true,
-                parallel,
-            });
-        }
-    }
+                parallel: false,
+            })
+            .collect();
+    variants.push(FactorOptions {
+        parallel: true,
+        ..FactorOptions::default()
+    });
     if s.n() <= 100_000 {
         variants.push(FactorOptions {
             supernodal: false,

@@ -776,3 +776,54 @@ fn the_failing_pivot_is_named_exactly() {
         }
     }
 }
+
+#[test]
+fn a_singular_real_sequence_is_detected() {
+    // -W alone (alpha = 0, no d) has the constants as kernel: the last pivot
+    // is rounding noise, which must not pass as a pivot.
+    let Some(seq) = common::load("elastic-cow") else {
+        return;
+    };
+    let st = space_time(&seq, None);
+    for opts in [
+        FactorOptions::default(),
+        FactorOptions {
+            ordering: Ordering::Amd,
+            ..Default::default()
+        },
+    ] {
+        let err = Factor::new(&spec(&st, 0.0, Diagonal::None), &opts).unwrap_err();
+        eprintln!("{opts:?}: {err}");
+        assert_eq!(err.kind(), ErrorKind::NotPositiveDefinite, "{err}");
+        let (k, i) = named_frame_vertex(err.message());
+        assert!(k < st.n_frames && i < st.n_vertices);
+    }
+}
+
+#[test]
+fn concurrent_factorisations_are_deterministic() {
+    // METIS keeps global random state: factorisations started from several
+    // threads at once must still all get the same ordering and bits.
+    let st = space_time(&bar(6), None);
+    let b = noise(st.mass.len() * 4, 31);
+    let solve = || {
+        Factor::new(&spec(&st, 1.0, Diagonal::None), &FactorOptions::default())
+            .unwrap()
+            .solve(&b, 4)
+            .unwrap()
+    };
+    let reference = solve();
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (0..6)
+            .map(|_| s.spawn(|| (0..4).map(|_| solve()).collect::<Vec<_>>()))
+            .collect();
+        for h in handles {
+            for x in h.join().unwrap() {
+                assert!(
+                    x == reference,
+                    "a concurrent factorisation gave different bits"
+                );
+            }
+        }
+    });
+}

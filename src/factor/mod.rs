@@ -34,14 +34,17 @@ use crate::sparse::CsrMatrix;
 
 use system::{FreeSet, HeldCoupling, NONE, PermutedPattern};
 
-/// A pivot `L_jj^2` at most this fraction of the diagonal entry `A_jj` it
-/// came from means the matrix is singular to working precision. On a
-/// singular system (alpha = 0, a component without `d`) the last pivot of the
-/// component is pure rounding, of either sign: faer only rejects `<= 0`,
-/// so a positive rounding pivot would give a finite but meaningless solve.
-/// Measured on the shared data: singular pivots at most ~1e-14 relative,
-/// genuine ones above 1e-6.
-pub const PIVOT_TOLERANCE: f64 = 1e-12;
+/// A pivot `L_jj^2` at most `PIVOT_TOLERANCE_PER_UNKNOWN * n` times the
+/// diagonal entry `A_jj` it came from (`n` free unknowns) means the matrix is
+/// singular to working precision. On a singular system (alpha = 0 and a
+/// component without `d`) the last pivot of the component is pure rounding,
+/// of either sign; faer only rejects pivots `<= 0`, so a positive rounding
+/// pivot would give a finite but meaningless solve. Measured rounding pivots:
+/// 7.6e-17 to 9.5e-14 relative on the bar (n = 2.3k), 6.7e-14 (METIS) and
+/// 2.1e-13 (AMD) on elastic-cow (n = 70k), i.e. at most 0.02 n eps; the
+/// threshold, 64 n eps, leaves a margin of over 1000. A genuine pivot that
+/// small means a condition number beyond ~1e8 (n = 400k).
+pub const PIVOT_TOLERANCE_PER_UNKNOWN: f64 = 64.0 * f64::EPSILON;
 
 /// Fill-reducing ordering of the free unknowns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -388,15 +391,16 @@ impl Analysis {
         Ok(l)
     }
 
-    /// Rejects a pivot that is rounding noise (see [`PIVOT_TOLERANCE`]);
+    /// Rejects a pivot that is rounding noise (see [`PIVOT_TOLERANCE_PER_UNKNOWN`]);
     /// the first such column in elimination order is named.
     fn check_pivots(&self, l: &[f64], values: &[f64]) -> Result<()> {
         let diag = l_diagonal(&self.chol, l);
+        let tol = PIVOT_TOLERANCE_PER_UNKNOWN * self.n().max(1) as f64;
         for (c, &ljj) in diag.iter().enumerate() {
             let ajj = values[self.diag[c]];
             // NaN compares as "not greater": also rejected.
-            let pivot_ok = (ljj * ljj).partial_cmp(&(PIVOT_TOLERANCE * ajj))
-                == Some(std::cmp::Ordering::Greater);
+            let pivot_ok =
+                (ljj * ljj).partial_cmp(&(tol * ajj)) == Some(std::cmp::Ordering::Greater);
             if !pivot_ok {
                 return Err(self.not_pd(
                     c,

@@ -59,9 +59,18 @@ pub(crate) fn metis(g: &Graph) -> Result<Vec<usize>> {
     Ok(perm.into_iter().map(|p| p as usize).collect())
 }
 
+/// Serialises calls into METIS: its random number generator (GKlib's
+/// `random.c`) is process-global, unlocked state, reseeded at the start of
+/// every call. Two concurrent calls race on it, and then give orderings that
+/// depend on timing (seen as a flaky bitwise comparison in `tests/factor.rs`).
+/// Any other METIS user in the process should take this lock too.
+pub(crate) static METIS_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// The one call into C: `METIS_NodeND` on a validated CSR graph.
 fn node_nd(xadj: &mut [i32], adj: &mut [i32], perm: &mut [i32], iperm: &mut [i32]) -> i32 {
     let mut n = (xadj.len() - 1) as i32;
+    // Nothing panics while the lock is held, but a poisoned lock is harmless.
+    let _guard = METIS_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     assert!(perm.len() == n as usize && iperm.len() == n as usize);
     assert!(xadj[n as usize] as usize == adj.len());
     // SAFETY: `xadj` has n+1 entries ending at `adj.len()`, every `adj` entry
