@@ -59,8 +59,10 @@ pub enum Ordering {
     Amd,
 }
 
-/// How to factorise. The default is what measured fastest end to end
-/// (symbolic + numeric) on the shared data, see `docs/BENCHMARKS.md`.
+/// How to factorise. Default: METIS, supernodal, sequential. This measured
+/// fastest end to end (analysis + numeric) on the two large shared
+/// sequences, with the least fill. `MetisFrameGraph` won only on the small
+/// cow, and `Par::rayon` gave no gain on 2 cores (see `docs/BENCHMARKS.md`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct FactorOptions {
     /// Fill-reducing ordering.
