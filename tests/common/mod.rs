@@ -21,15 +21,9 @@ pub fn data_dir() -> Option<PathBuf> {
         return Some(dir);
     }
     if std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!(
-            "CI=true but the shared data is missing at {}",
-            dir.display()
-        );
+        panic!("CI=true but the shared data is missing at {}", dir.display());
     }
-    eprintln!(
-        "skipping: shared data not found at {} (set MESHSEQ_DATA_DIR)",
-        dir.display()
-    );
+    eprintln!("skipping: shared data not found at {} (set MESHSEQ_DATA_DIR)", dir.display());
     None
 }
 
