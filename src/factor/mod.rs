@@ -14,6 +14,7 @@
 //! factorisation, and the pivot check below can read the permuted diagonal.
 
 mod ordering;
+mod solve;
 mod system;
 
 use std::sync::Arc;
@@ -33,14 +34,17 @@ use crate::sparse::CsrMatrix;
 
 use system::{FreeSet, HeldCoupling, NONE, PermutedPattern};
 
-/// A pivot `L_jj^2` at most this fraction of the diagonal entry `A_jj` it
-/// came from means the matrix is singular to working precision. On a
-/// singular system (alpha = 0, a component without `d`) the last pivot of the
-/// component is pure rounding, of either sign: faer only rejects `<= 0`,
-/// so a positive rounding pivot would give a finite but meaningless solve.
-/// Measured on the shared data: singular pivots at most ~1e-14 relative,
-/// genuine ones above 1e-6.
-pub const PIVOT_TOLERANCE: f64 = 1e-12;
+/// A pivot `L_jj^2` at most `PIVOT_TOLERANCE_PER_UNKNOWN * n` times the
+/// diagonal entry `A_jj` it came from (`n` free unknowns) means the matrix is
+/// singular to working precision. On a singular system (alpha = 0 and a
+/// component without `d`) the last pivot of the component is pure rounding,
+/// of either sign; faer only rejects pivots `<= 0`, so a positive rounding
+/// pivot would give a finite but meaningless solve. Measured rounding pivots:
+/// 7.6e-17 to 9.5e-14 relative on the bar (n = 2.3k), 6.7e-14 (METIS) and
+/// 2.1e-13 (AMD) on elastic-cow (n = 70k), i.e. at most 0.02 n eps; the
+/// threshold, 64 n eps, leaves a margin of over 1000. A genuine pivot that
+/// small means a condition number beyond ~1e8 (n = 400k).
+pub const PIVOT_TOLERANCE_PER_UNKNOWN: f64 = 64.0 * f64::EPSILON;
 
 /// Fill-reducing ordering of the free unknowns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -55,8 +59,10 @@ pub enum Ordering {
     Amd,
 }
 
-/// How to factorise. The default is what measured fastest end to end
-/// (symbolic + numeric) on the shared data, see `docs/BENCHMARKS.md`.
+/// How to factorise. Default: METIS, supernodal, sequential. This measured
+/// fastest end to end (analysis + numeric) on the two large shared
+/// sequences, with the least fill. `MetisFrameGraph` won only on the small
+/// cow, and `Par::rayon` gave no gain on 2 cores (see `docs/BENCHMARKS.md`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct FactorOptions {
     /// Fill-reducing ordering.
@@ -387,15 +393,16 @@ impl Analysis {
         Ok(l)
     }
 
-    /// Rejects a pivot that is rounding noise (see [`PIVOT_TOLERANCE`]);
+    /// Rejects a pivot that is rounding noise (see [`PIVOT_TOLERANCE_PER_UNKNOWN`]);
     /// the first such column in elimination order is named.
     fn check_pivots(&self, l: &[f64], values: &[f64]) -> Result<()> {
         let diag = l_diagonal(&self.chol, l);
+        let tol = PIVOT_TOLERANCE_PER_UNKNOWN * self.n().max(1) as f64;
         for (c, &ljj) in diag.iter().enumerate() {
             let ajj = values[self.diag[c]];
             // NaN compares as "not greater": also rejected.
-            let pivot_ok = (ljj * ljj).partial_cmp(&(PIVOT_TOLERANCE * ajj))
-                == Some(std::cmp::Ordering::Greater);
+            let pivot_ok =
+                (ljj * ljj).partial_cmp(&(tol * ajj)) == Some(std::cmp::Ordering::Greater);
             if !pivot_ok {
                 return Err(self.not_pd(
                     c,
@@ -541,15 +548,25 @@ impl Factor {
         }
         let perm = &self.analysis.perm;
         let mut x = try_vec(want, 0.0)?;
-        for (xc, bc) in x.chunks_exact_mut(n).zip(rhs.chunks_exact(n)) {
-            for (xi, &f) in xc.iter_mut().zip(perm) {
-                *xi = bc[f];
+        // Supernodal solves run on row-major right-hand sides (see `solve.rs`),
+        // simplicial ones on faer's column-major layout.
+        let row_major = matches!(self.analysis.chol.raw(), SymbolicCholeskyRaw::Supernodal(_));
+        let at = |c: usize, col: usize| {
+            if row_major {
+                c * nrhs + col
+            } else {
+                col * n + c
+            }
+        };
+        for (col, bc) in rhs.chunks_exact(n).enumerate() {
+            for (c, &f) in perm.iter().enumerate() {
+                x[at(c, col)] = bc[f];
             }
         }
         self.solve_permuted(&mut x, nrhs)?;
-        for (oc, xc) in out.chunks_exact_mut(n).zip(x.chunks_exact(n)) {
-            for (&xi, &f) in xc.iter().zip(perm) {
-                oc[f] = xi;
+        for (col, oc) in out.chunks_exact_mut(n).enumerate() {
+            for (c, &f) in perm.iter().enumerate() {
+                oc[f] = x[at(c, col)];
             }
         }
         Ok(())
@@ -562,32 +579,25 @@ impl Factor {
         Ok(out)
     }
 
-    /// `L L^T x = b` in permuted order, in place, with a per-call workspace.
+    /// `L L^T x = b` in permuted order, in place, with a per-call workspace
+    /// (`x`: row-major `n x nrhs` for a supernodal factor, column-major for
+    /// a simplicial one).
     fn solve_permuted(&self, x: &mut [f64], nrhs: usize) -> Result<()> {
         let a = &self.analysis;
         let n = a.n();
-        let par = a.par;
-        let x = MatMut::from_column_major_slice_mut(x, n, nrhs);
         match a.chol.raw() {
             SymbolicCholeskyRaw::Simplicial(s) => {
                 let req = s.solve_in_place_scratch::<f64>(nrhs);
                 let mut mem = MemBuffer::try_new(req).map_err(|_| oom("solve workspace"))?;
                 simplicial::SimplicialLltRef::new(s, &self.l_values).solve_in_place_with_conj(
                     Conj::No,
-                    x,
-                    par,
+                    MatMut::from_column_major_slice_mut(x, n, nrhs),
+                    a.par,
                     MemStack::new(&mut mem),
                 );
             }
             SymbolicCholeskyRaw::Supernodal(s) => {
-                let req = s.solve_in_place_scratch::<f64>(nrhs, par);
-                let mut mem = MemBuffer::try_new(req).map_err(|_| oom("solve workspace"))?;
-                supernodal::SupernodalLltRef::new(s, &self.l_values).solve_in_place_with_conj(
-                    Conj::No,
-                    x,
-                    par,
-                    MemStack::new(&mut mem),
-                );
+                solve::supernodal_solve(s, &self.l_values, x, nrhs, a.par);
             }
         }
         Ok(())
