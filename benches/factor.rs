@@ -10,26 +10,23 @@
 //! `MESHSEQ_EIGEN_MAX_N` (largest system given to Eigen, default 100000).
 //! Arguments: names of the sequences to run (default: all).
 
-#[path = "../tests/common/spacetime.rs"]
-mod spacetime;
-
 use std::fmt::Write as _;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::Arc;
 use std::time::Instant;
 
 use meshseq::factor::{Diagonal, Factor, FactorOptions, Ordering, SystemSpec};
 use meshseq::sparse::CsrMatrix;
 use meshseq::{MeshSequence, SequenceOptions};
 
-/// The system's stiffness and mass. Stand-in until the operator module
-/// lands; then these two lines become
-/// `let op = meshseq::operator::Laplacian::new(seq, &Default::default())?;`
-/// `(op.stiffness().clone(), op.mass().to_vec())`.
+/// The system's stiffness and mass: the 3D+t operator of the sequence
+/// (beta 1, cotangent dual, default quadrature).
 fn operator(seq: &MeshSequence) -> (CsrMatrix, Vec<f64>) {
-    let st = spacetime::space_time(seq, None);
-    (st.stiffness, st.mass)
+    let op = meshseq::operator::Laplacian::new(Arc::new(seq.clone()), &Default::default())
+        .expect("the operator of a shared sequence");
+    (op.stiffness().clone(), op.mass().to_vec())
 }
 
 struct Case {
