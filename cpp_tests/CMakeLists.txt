@@ -13,6 +13,8 @@ find_package(meshseq CONFIG REQUIRED)
 find_package(OpenMesh CONFIG REQUIRED)
 find_package(CGAL CONFIG REQUIRED)
 find_package(GTest REQUIRED)
+find_package(Eigen3 3.3 CONFIG REQUIRED)
+include(CGAL_Eigen3_support)  # CGAL::Eigen3_support (Surface_mesh_deformation's solver)
 find_program(READELF_EXECUTABLE readelf REQUIRED)
 include(GoogleTest)
 enable_testing()
@@ -26,23 +28,77 @@ set(MESHSEQ_DATA_DIR "${_data_default}" CACHE PATH "Folder of the shared mesh se
 
 set(_warnings -Wall -Wextra -pedantic)
 
+# Extra configurations (each in its own build dir; tests/cpp_suite.rs runs them):
+#  * MESHSEQ_SANITIZE: the C++ side (tests, reference code) built with
+#    AddressSanitizer + UndefinedBehaviorSanitizer, leak detection on; the
+#    Rust library is linked as installed (not instrumented).
+#  * MESHSEQ_MEMCHECK: adds valgrind memcheck runs of short test filters,
+#    labelled `memcheck` (ctest -L memcheck); incompatible with SANITIZE.
+#  * MESHSEQ_BENCH: builds bench/arap_bench (not a test).
+option(MESHSEQ_SANITIZE "Build the C++ side with -fsanitize=address,undefined" OFF)
+option(MESHSEQ_MEMCHECK "Add valgrind memcheck tests (label memcheck)" OFF)
+option(MESHSEQ_BENCH "Build the ARAP benchmark program" OFF)
+if(MESHSEQ_SANITIZE AND MESHSEQ_MEMCHECK)
+  message(FATAL_ERROR "MESHSEQ_SANITIZE and MESHSEQ_MEMCHECK exclude each other")
+endif()
+set(_test_env "MESHSEQ_DATA_DIR=${MESHSEQ_DATA_DIR}")
+if(MESHSEQ_SANITIZE)
+  set(_san -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(${_san} -g)
+  add_link_options(${_san})
+  list(APPEND _test_env "ASAN_OPTIONS=detect_leaks=1:abort_on_error=0"
+                        "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
+endif()
+
 # Reference code (readers, CGAL cross-checks): no dependency on meshseq, so
 # it compiles while cargo builds and is never rebuilt because of the crate.
 add_library(meshseq_ref STATIC
   reference/obj_plain.cpp
   reference/openmesh_io.cpp
-  reference/cgal_summary.cpp)
+  reference/cgal_reference.cpp
+  reference/cgal_arap.cpp)
 target_include_directories(meshseq_ref PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_features(meshseq_ref PUBLIC cxx_std_17)
 target_compile_options(meshseq_ref PRIVATE ${_warnings})
-target_link_libraries(meshseq_ref PRIVATE OpenMeshCore CGAL::CGAL)
+target_link_libraries(meshseq_ref PRIVATE OpenMeshCore CGAL::CGAL CGAL::Eigen3_support)
 
-add_executable(meshseq_tests test_c_api.cpp test_real_data.cpp)
+add_executable(meshseq_tests test_c_api.cpp test_real_data.cpp test_laplacian.cpp test_arap.cpp)
 target_compile_options(meshseq_tests PRIVATE ${_warnings})
-target_link_libraries(meshseq_tests PRIVATE meshseq::meshseq meshseq_ref GTest::gtest_main)
+target_link_libraries(meshseq_tests PRIVATE meshseq::meshseq meshseq_ref Eigen3::Eigen
+                      GTest::gtest_main)
+# Semicolons separate the variables inside the ENVIRONMENT property.
+string(REPLACE ";" "\\;" _test_env_escaped "${_test_env}")
 gtest_discover_tests(meshseq_tests
-  PROPERTIES ENVIRONMENT "MESHSEQ_DATA_DIR=${MESHSEQ_DATA_DIR}"
+  PROPERTIES ENVIRONMENT "${_test_env_escaped}"
   DISCOVERY_TIMEOUT 60)
+
+if(MESHSEQ_MEMCHECK)
+  find_program(VALGRIND_EXECUTABLE valgrind REQUIRED)
+  # Short runs only (valgrind is slow): the C API on hand-made meshes, and
+  # a few frames of elastic-cow through sequence, Laplacian, factor and ARAP.
+  # Only definite and indirect leaks are errors: the Rust library's rayon
+  # pool threads live until exit and show as "possibly lost".
+  set(_valgrind ${VALGRIND_EXECUTABLE} --error-exitcode=1 --leak-check=full
+                --errors-for-leak-kinds=definite,indirect --show-leak-kinds=definite,indirect
+                --track-origins=yes --num-callers=30)
+  foreach(_case
+      "c_api:Validation*:NullArguments.*:Buffers.*:LastError.*:Status.*:Versions.*:Options.*"
+      "smoke:Smoke.*")
+    string(REPLACE ":" ";" _parts "${_case}")
+    list(GET _parts 0 _name)
+    string(REPLACE "${_name}:" "" _filter "${_case}")
+    add_test(NAME memcheck.${_name}
+      COMMAND ${_valgrind} $<TARGET_FILE:meshseq_tests> --gtest_filter=${_filter})
+    set_tests_properties(memcheck.${_name} PROPERTIES LABELS memcheck
+      ENVIRONMENT "${_test_env}" TIMEOUT 900)
+  endforeach()
+endif()
+
+if(MESHSEQ_BENCH)
+  add_executable(arap_bench bench/arap_bench.cpp)
+  target_compile_options(arap_bench PRIVATE ${_warnings})
+  target_link_libraries(arap_bench PRIVATE meshseq::meshseq meshseq_ref Eigen3::Eigen)
+endif()
 
 # The header alone, twice included, as C99 and C++17 with warnings as errors;
 # one program links the static library, the other the shared one.

@@ -383,6 +383,105 @@ private:
     Owner h_;
 };
 
+/// Results of an ARAP run (meshseq_arap_stats with struct_size set).
+inline meshseq_arap_stats make_arap_stats() {
+    meshseq_arap_stats s;
+    std::memset(&s, 0, sizeof s);
+    s.struct_size = sizeof s;
+    return s;
+}
+
+/// A space-time ARAP editing session (wraps meshseq_arap). One thread at a time.
+class Arap {
+public:
+    /// Options initialised by meshseq_arap_options_default().
+    static meshseq_arap_options default_options() {
+        meshseq_arap_options o;
+        check(meshseq_arap_options_default(&o));
+        return o;
+    }
+
+    explicit Arap(const Sequence &sequence, const meshseq_arap_options &options = default_options())
+        : n_values_(0) {
+        detail::ensure_version();
+        const SequenceCounts c = sequence.counts();
+        n_vertices_ = c.vertices;
+        n_values_ = c.vertices * c.frames * 3;
+        meshseq_arap *out = nullptr;
+        check(meshseq_arap_new(sequence.get(), &options, &out));
+        h_ = Owner(out);
+    }
+
+    void set_options(const meshseq_arap_options &options) {
+        check(meshseq_arap_set_options(get(), &options));
+    }
+    /// The vertices that may move; an empty view means all vertices.
+    void set_region_of_interest(View<std::uint32_t> vertices) {
+        check(meshseq_arap_set_region_of_interest(get(), vertices.size ? vertices.data : nullptr,
+                                                  vertices.size));
+    }
+    void set_window(std::size_t k0, std::size_t k1) { check(meshseq_arap_set_window(get(), k0, k1)); }
+    /// Key frame `frame` as handles: #n vertices and #n*3 target coordinates.
+    void add_key_frame_handles(std::size_t frame, View<std::uint32_t> vertices, View<double> targets) {
+        detail::require_size("targets", targets.size, 3 * vertices.size);
+        check(meshseq_arap_add_key_frame_handles(get(), frame, vertices.data, targets.data,
+                                                 vertices.size));
+    }
+    /// Key frame `frame` as a whole edited frame, #V*3 doubles.
+    void add_key_frame_positions(std::size_t frame, View<double> positions) {
+        detail::require_size("positions", positions.size, 3 * n_vertices_);
+        check(meshseq_arap_add_key_frame_positions_f64(get(), frame, positions.data));
+    }
+    void clear_key_frames() { check(meshseq_arap_clear_key_frames(get())); }
+    void reset() { check(meshseq_arap_reset(get())); }
+
+    /// Runs the edit (the callback must not throw).
+    meshseq_arap_stats deform(meshseq_progress_fn progress = nullptr, void *user_data = nullptr) {
+        meshseq_arap_stats stats = make_arap_stats();
+        check(meshseq_arap_deform(get(), progress, user_data, &stats));
+        return stats;
+    }
+
+    /// The current result, #K*V*3 doubles, frame-major.
+    std::vector<double> positions() const {
+        std::vector<double> p(n_values_);
+        check(meshseq_arap_positions_f64(get(), p.data(), p.size()));
+        return p;
+    }
+
+    /// (energy, objective) after each global step of the last deformation.
+    std::pair<std::vector<double>, std::vector<double>> history() const {
+        std::size_t count = 0;
+        check(meshseq_arap_history(get(), nullptr, nullptr, 0, &count));
+        std::vector<double> e(count), o(count);
+        if (count) check(meshseq_arap_history(get(), e.data(), o.data(), count, &count));
+        return {e, o};
+    }
+
+    meshseq_arap *get() const noexcept { return h_.get(); }
+
+private:
+    using Owner = detail::Owner<meshseq_arap, meshseq_arap_free>;
+    std::size_t n_vertices_ = 0;
+    std::size_t n_values_;
+    Owner h_;
+};
+
+/// Static ARAP on frame `frame` of `sequence` (meshseq_arap_static_deform_f64):
+/// an empty `roi` means all vertices; returns the edited frame, #V*3 doubles.
+inline std::vector<double> static_deform(const Sequence &sequence, std::size_t frame,
+                                         View<std::uint32_t> roi, View<std::uint32_t> handles,
+                                         View<double> targets,
+                                         const meshseq_arap_options *options = nullptr,
+                                         meshseq_arap_stats *stats = nullptr) {
+    detail::require_size("targets", targets.size, 3 * handles.size);
+    std::vector<double> out(3 * sequence.counts().vertices);
+    check(meshseq_arap_static_deform_f64(sequence.get(), frame, roi.size ? roi.data : nullptr,
+                                         roi.size, handles.data, targets.data, handles.size,
+                                         options, out.data(), out.size(), stats));
+    return out;
+}
+
 }  // namespace meshseq
 
 #endif  // MESHSEQ_HPP

@@ -51,3 +51,52 @@ struct CgalSummary {
 CgalSummary cgal_summary(const TriangleMesh& mesh);
 
 }  // namespace meshseq_ref
+
+namespace meshseq_ref {
+
+// The per-frame cotangent Laplacian of one mesh, as plain arrays: the
+// stiffness weights C_ij = (cot a + cot b)/2 of the angles opposite edge
+// (i, j) (one term on a boundary edge) and the barycentric vertex areas
+// A_i (a third of each incident triangle's area). Edges are the sorted
+// unique (i < j) pairs, the order of meshseq_sequence_edges().
+struct CotanReference {
+  std::vector<std::uint32_t> edges;  // #E*2
+  std::vector<double> weights;       // #E, C_ij
+  std::vector<double> areas;         // #V, A_i
+};
+
+// With CGAL: Surface_mesh, CGAL::Weights::cotangent_weight per edge and
+// CGAL::Weights::barycentric_area per corner (cgal_reference.cpp).
+CotanReference cotan_reference_cgal(const TriangleMesh& mesh);
+
+// Written by hand over OpenMesh half-edges (openmesh_io.cpp).
+CotanReference cotan_reference_openmesh(const TriangleMesh& mesh);
+
+// CGAL::Weights::cotangent_weight(t, r, p, q) for edge (q, r) with opposite
+// vertices t and p, as CGAL returns it (for the convention check).
+double cgal_cotangent_weight(const std::array<double, 3>& t, const std::array<double, 3>& r,
+                             const std::array<double, 3>& p, const std::array<double, 3>& q);
+
+}  // namespace meshseq_ref
+
+namespace meshseq_ref {
+
+// Static ARAP on one mesh with CGAL's Surface_mesh_deformation
+// (ORIGINAL_ARAP, default solver Eigen SparseLU), ROI = all vertices, the
+// `control` vertices held (hard constraints) at `targets` (#control*3),
+// exactly `iterations` iterations (set_tolerance(0)). With `edge_weights`
+// (#E, one per sorted edge of `edges`, #E*2) CGAL uses those weights for
+// both half-edges of an edge instead of its own (which clamp each cotangent
+// separately: max(cot a, 0)/2 + max(cot b, 0)/2). cgal_arap.cpp: the only
+// translation unit with Surface_mesh_deformation.
+struct CgalArapResult {
+  std::vector<double> positions;  // #V*3
+  double preprocess_seconds = 0;  // ROI, weights, factorisation (preprocess())
+  double deform_seconds = 0;      // deform(): `iterations` iterations
+};
+CgalArapResult cgal_arap(const TriangleMesh& mesh, const std::vector<std::uint32_t>& control,
+                         const std::vector<double>& targets, unsigned iterations,
+                         const std::vector<std::uint32_t>* edges = nullptr,
+                         const std::vector<double>* edge_weights = nullptr);
+
+}  // namespace meshseq_ref
