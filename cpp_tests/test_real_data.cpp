@@ -6,6 +6,11 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <functional>
+#include <meshseq.hpp>
+#include <sstream>
+#include <unistd.h>
 #include <limits>
 #include <set>
 #include <utility>
@@ -320,4 +325,237 @@ TEST(RealData, NonManifoldEdgeOnTheCowIsNamed) {
   EXPECT_NE(msg.find(edge + " " + list), std::string::npos) << msg << " (expected " << list << ")";
   EXPECT_EQ(pos, pos_copy);
   EXPECT_EQ(cow.triangles, tris_copy);
+}
+
+// --- Bad input built from OpenMesh-loaded meshes, corrupted on purpose ---
+// (The hand-made tetrahedron cases are in test_c_api.cpp; these use the real
+// mesh so that the culprit must be found among thousands of triangles.)
+
+namespace {
+
+// Frames k0..k0+n-1 of elastic-cow read with OpenMesh, frame-major.
+std::vector<double> cow_frames_openmesh(const std::string& data, int k0, int n,
+                                        std::vector<std::uint32_t>& tris) {
+  std::vector<double> pos;
+  for (int k = k0; k < k0 + n; ++k) {
+    const TriangleMesh m =
+        meshseq_ref::read_obj_openmesh(meshseq_test::frame_path(data + "/elastic-cow", k));
+    if (k == k0) tris = m.triangles;
+    pos.insert(pos.end(), m.positions.begin(), m.positions.end());
+  }
+  return pos;
+}
+
+auto* const kSentinel = reinterpret_cast<meshseq_sequence*>(std::uintptr_t{0x5e9});
+
+}  // namespace
+
+TEST(RealDataBadInput, IndexOutOfRangeOnTheCowIsNamed) {
+  MESHSEQ_REQUIRE_DATA(data);
+  std::vector<std::uint32_t> tris;
+  const std::vector<double> pos = cow_frames_openmesh(data, 0, 2, tris);
+  tris[3 * 4321 + 1] = std::uint32_t(kCowV);  // one past the end
+  const auto tris_copy = tris;
+  const auto pos_copy = pos;
+  meshseq_sequence* out = kSentinel;
+  EXPECT_EQ(meshseq_sequence_new_f64(kCowV, kCowF, 2, tris.data(), pos.data(), nullptr, nullptr, &out),
+            MESHSEQ_ERR_INDEX_OUT_OF_RANGE);
+  EXPECT_EQ(out, kSentinel);
+  const std::string msg = last_error();
+  EXPECT_NE(msg.find("triangle 4321 corner 1"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("2904"), std::string::npos) << msg;
+  EXPECT_EQ(tris, tris_copy);
+  EXPECT_EQ(pos, pos_copy);
+}
+
+TEST(RealDataBadInput, NanCoordinateOnTheCowIsNamed) {
+  MESHSEQ_REQUIRE_DATA(data);
+  std::vector<std::uint32_t> tris;
+  std::vector<double> pos = cow_frames_openmesh(data, 0, 3, tris);
+  pos[(2 * kCowV + 1234) * 3 + 1] = std::numeric_limits<double>::quiet_NaN();  // frame 2, vertex 1234, y
+  const std::vector<float> posf(pos.begin(), pos.end());
+  const auto tris_copy = tris;
+  meshseq_sequence* out = kSentinel;
+  EXPECT_EQ(meshseq_sequence_new_f64(kCowV, kCowF, 3, tris.data(), pos.data(), nullptr, nullptr, &out),
+            MESHSEQ_ERR_NON_FINITE_POSITION);
+  EXPECT_EQ(out, kSentinel);
+  for (const std::string& f : {"frame 2 vertex 1234", "NaN", "(y)"}) {
+    EXPECT_NE(last_error().find(f), std::string::npos) << last_error();
+  }
+  EXPECT_EQ(meshseq_sequence_new_f32(kCowV, kCowF, 3, tris.data(), posf.data(), nullptr, nullptr, &out),
+            MESHSEQ_ERR_NON_FINITE_POSITION);
+  EXPECT_EQ(out, kSentinel);
+  EXPECT_NE(last_error().find("frame 2 vertex 1234"), std::string::npos) << last_error();
+  EXPECT_TRUE(std::isnan(pos[(2 * kCowV + 1234) * 3 + 1]));
+  EXPECT_EQ(tris, tris_copy);
+}
+
+// Two OpenMesh frames of different meshes (cow, samba) are the caller's size
+// error: the wrapper refuses the position array before calling the library.
+TEST(RealDataBadInput, FramesOfDifferentMeshesAreASizeError) {
+  MESHSEQ_REQUIRE_DATA(data);
+  const TriangleMesh cow =
+      meshseq_ref::read_obj_openmesh(meshseq_test::frame_path(data + "/elastic-cow", 0));
+  const std::string samba_path = meshseq_test::frame_path(data + "/samba", 0);
+  struct stat st {};
+  if (stat(samba_path.c_str(), &st) != 0) {
+    if (meshseq_test::under_ci()) FAIL() << "CI=true but " << samba_path << " is missing";
+    GTEST_SKIP() << "skipping: " << samba_path << " is missing";
+  }
+  const TriangleMesh samba = meshseq_ref::read_obj_openmesh(samba_path);
+  ASSERT_NE(cow.n_vertices(), samba.n_vertices());
+  std::vector<double> pos = cow.positions;
+  pos.insert(pos.end(), samba.positions.begin(), samba.positions.end());
+  try {
+    (void)meshseq::Sequence::from_f64(kCowV, cow.triangles, 2, pos);
+    ADD_FAILURE() << "two meshes of different sizes were accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("positions has " + std::to_string(pos.size()) + " elements, expected " +
+                       std::to_string(2 * 3 * kCowV)),
+              std::string::npos)
+        << msg;
+  }
+}
+
+namespace {
+
+// A temporary folder removed with its files at the end of the scope.
+struct TempDir {
+  std::string path;
+  std::vector<std::string> files;
+  TempDir() {
+    const char* base = std::getenv("TMPDIR");
+    std::string tmpl = std::string(base && *base ? base : "/tmp") + "/meshseq-test-XXXXXX";
+    std::vector<char> buf(tmpl.begin(), tmpl.end());
+    buf.push_back('\0');
+    if (mkdtemp(buf.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    path = buf.data();
+  }
+  void copy(const std::string& from, const std::string& name,
+            const std::function<std::string(const std::string&)>& edit = nullptr) {
+    std::ifstream in(from, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::ofstream(path + "/" + name, std::ios::binary) << (edit ? edit(text.str()) : text.str());
+    files.push_back(path + "/" + name);
+  }
+  ~TempDir() {
+    for (const std::string& f : files) std::remove(f.c_str());
+    rmdir(path.c_str());
+  }
+};
+
+}  // namespace
+
+// meshseq_sequence_read_obj_dir on a folder whose third frame is another
+// mesh, or whose second frame has another face list: MESHSEQ_ERR_FRAME_MISMATCH
+// naming the file; `out` untouched.
+TEST(RealDataBadInput, ReadObjDirNamesTheMismatchingFrame) {
+  MESHSEQ_REQUIRE_DATA(data);
+  const std::string cow = data + "/elastic-cow", samba0 = meshseq_test::frame_path(data + "/samba", 0);
+  struct stat st {};
+  if (stat(samba0.c_str(), &st) != 0) {
+    if (meshseq_test::under_ci()) FAIL() << "CI=true but " << samba0 << " is missing";
+    GTEST_SKIP() << "skipping: " << samba0 << " is missing";
+  }
+  {
+    TempDir dir;
+    dir.copy(meshseq_test::frame_path(cow, 0), "frame-000.obj");
+    dir.copy(meshseq_test::frame_path(cow, 1), "frame-001.obj");
+    dir.copy(samba0, "frame-002.obj");
+    meshseq_sequence* out = kSentinel;
+    EXPECT_EQ(meshseq_sequence_read_obj_dir(dir.path.c_str(), nullptr, nullptr, &out),
+              MESHSEQ_ERR_FRAME_MISMATCH);
+    EXPECT_EQ(out, kSentinel);
+    if (out != kSentinel) meshseq_sequence_free(out);
+    const std::string msg = last_error();
+    EXPECT_NE(msg.find("frame-002.obj: 9971 vertices"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("2904"), std::string::npos) << msg;
+  }
+  {
+    // Same vertex count, the first face (1 2 3) replaced by another
+    // (valid-looking) triangle.
+    TempDir dir;
+    dir.copy(meshseq_test::frame_path(cow, 0), "frame-000.obj");
+    dir.copy(meshseq_test::frame_path(cow, 1), "frame-001.obj", [](const std::string& t) {
+      const std::size_t f = t.find("\nf ");
+      const std::size_t end = t.find('\n', f + 1);
+      return t.substr(0, f) + "\nf 1 2 4" + t.substr(end);
+    });
+    meshseq_sequence* out = kSentinel;
+    EXPECT_EQ(meshseq_sequence_read_obj_dir(dir.path.c_str(), nullptr, nullptr, &out),
+              MESHSEQ_ERR_FRAME_MISMATCH);
+    EXPECT_EQ(out, kSentinel);
+    if (out != kSentinel) meshseq_sequence_free(out);
+    const std::string msg = last_error();
+    EXPECT_NE(msg.find("frame-001.obj: its face list differs"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("first at face 0"), std::string::npos) << msg;
+  }
+}
+
+// A zero-area triangle on the cow (its third corner moved to the midpoint of
+// the other two, in both frames, so nothing else degenerates or collapses):
+// refused under the fail policy, counted under skip; a Laplacian with the
+// fail policy refuses the accepted sequence, one with skip gives finite
+// coefficients.
+TEST(RealDataBadInput, ZeroAreaTriangleOnTheCowUnderBothPolicies) {
+  MESHSEQ_REQUIRE_DATA(data);
+  std::vector<std::uint32_t> tris;
+  std::vector<double> pos = cow_frames_openmesh(data, 0, 1, tris);
+  const std::size_t f = 2500;
+  const std::uint32_t a = tris[3 * f], b = tris[3 * f + 1], c = tris[3 * f + 2];
+  for (int d = 0; d < 3; ++d) pos[3 * c + d] = 0.5 * (pos[3 * a + d] + pos[3 * b + d]);
+  // Frame 1: frame 0 translated.
+  const std::size_t n = pos.size();
+  for (std::size_t i = 0; i < n; ++i) pos.push_back(pos[i] + (i % 3 == 0 ? 0.01 : 0.0));
+  const auto pos_copy = pos;
+  const auto tris_copy = tris;
+
+  meshseq_sequence_options opts;
+  ASSERT_EQ(meshseq_sequence_options_default(&opts), MESHSEQ_OK);
+  opts.degenerate_policy = MESHSEQ_DEGENERATE_FAIL;
+  meshseq_sequence* out = kSentinel;
+  EXPECT_EQ(meshseq_sequence_new_f64(kCowV, kCowF, 2, tris.data(), pos.data(), nullptr, &opts, &out),
+            MESHSEQ_ERR_ZERO_AREA_TRIANGLE);
+  EXPECT_EQ(out, kSentinel);
+  EXPECT_NE(last_error().find("triangle 2500 has zero area in frame 0"), std::string::npos)
+      << last_error();
+
+  opts.degenerate_policy = MESHSEQ_DEGENERATE_SKIP;
+  meshseq_sequence* raw = nullptr;
+  ASSERT_EQ(meshseq_sequence_new_f64(kCowV, kCowF, 2, tris.data(), pos.data(), nullptr, &opts, &raw),
+            MESHSEQ_OK)
+      << last_error();
+  Sequence seq(raw);
+  std::size_t zero = 99, collapsing = 99;
+  ASSERT_EQ(meshseq_sequence_degenerate_counts(seq.get(), &zero, &collapsing), MESHSEQ_OK);
+  EXPECT_EQ(zero, 2u) << "triangle 2500 in frames 0 and 1";
+  EXPECT_EQ(collapsing, 0u);
+  EXPECT_EQ(pos, pos_copy);
+  EXPECT_EQ(tris, tris_copy);
+
+  meshseq_laplacian_options lopts;
+  ASSERT_EQ(meshseq_laplacian_options_default(&lopts), MESHSEQ_OK);
+  auto* const lap_sentinel = reinterpret_cast<meshseq_laplacian*>(std::uintptr_t{0x1a9});
+  meshseq_laplacian* lap = lap_sentinel;
+  lopts.degenerate_policy = MESHSEQ_DEGENERATE_FAIL;
+  EXPECT_EQ(meshseq_laplacian_new(seq.get(), &lopts, &lap), MESHSEQ_ERR_ZERO_AREA_TRIANGLE);
+  EXPECT_EQ(lap, lap_sentinel);
+  EXPECT_NE(last_error().find("triangle 2500 has zero area in frame 0 (degenerate policy: fail)"),
+            std::string::npos)
+      << last_error();
+  lopts.degenerate_policy = MESHSEQ_DEGENERATE_SKIP;
+  ASSERT_EQ(meshseq_laplacian_new(seq.get(), &lopts, &lap), MESHSEQ_OK) << last_error();
+  std::size_t n_all = 0, nnz = 0;
+  ASSERT_EQ(meshseq_laplacian_dims(lap, nullptr, nullptr, &n_all, &nnz, nullptr), MESHSEQ_OK);
+  std::vector<double> m(n_all);
+  ASSERT_EQ(meshseq_laplacian_mass(lap, m.data(), m.size()), MESHSEQ_OK);
+  for (const double x : m) {
+    EXPECT_TRUE(std::isfinite(x) && x > 0);
+  }
+  meshseq_sparse_view view{};
+  ASSERT_EQ(meshseq_laplacian_view(lap, MESHSEQ_MATRIX_SYMMETRIC, MESHSEQ_FORMAT_CSR, &view), MESHSEQ_OK);
+  for (std::size_t i = 0; i < view.nnz; ++i) ASSERT_TRUE(std::isfinite(view.values[i])) << i;
+  meshseq_laplacian_free(lap);
 }
