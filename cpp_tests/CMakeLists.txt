@@ -50,17 +50,32 @@ if(MESHSEQ_SANITIZE)
                         "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
 endif()
 
-# Reference code (readers, CGAL cross-checks): no dependency on meshseq, so
-# it compiles while cargo builds and is never rebuilt because of the crate.
-add_library(meshseq_ref STATIC
-  reference/obj_plain.cpp
-  reference/openmesh_io.cpp
-  reference/cgal_reference.cpp
-  reference/cgal_arap.cpp)
-target_include_directories(meshseq_ref PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
-target_compile_features(meshseq_ref PUBLIC cxx_std_17)
-target_compile_options(meshseq_ref PRIVATE ${_warnings})
-target_link_libraries(meshseq_ref PRIVATE OpenMeshCore CGAL::CGAL CGAL::Eigen3_support)
+# Reference code (readers, reference Laplacians, CGAL cross-checks): no
+# dependency on meshseq, so it compiles while cargo builds and is never
+# rebuilt because of the crate. MESHSEQ_REF_LIBRARY may name a
+# libmeshseq_ref.a already built from these sources by a plain configuration:
+# the extra configurations of tests/cpp_suite.rs link that one instead of
+# compiling the CGAL translation units again (the reference code is then not
+# instrumented by MESHSEQ_SANITIZE; leave it empty to instrument it too).
+set(MESHSEQ_REF_LIBRARY "" CACHE FILEPATH "Prebuilt libmeshseq_ref.a of these sources, or empty")
+if(MESHSEQ_REF_LIBRARY)
+  add_library(meshseq_ref STATIC IMPORTED)
+  set_target_properties(meshseq_ref PROPERTIES
+    IMPORTED_LOCATION "${MESHSEQ_REF_LIBRARY}"
+    INTERFACE_INCLUDE_DIRECTORIES "${CMAKE_CURRENT_SOURCE_DIR}"
+    INTERFACE_COMPILE_FEATURES cxx_std_17
+    INTERFACE_LINK_LIBRARIES "OpenMeshCore;CGAL::CGAL;CGAL::Eigen3_support")
+else()
+  add_library(meshseq_ref STATIC
+    reference/obj_plain.cpp
+    reference/openmesh_io.cpp
+    reference/cgal_reference.cpp
+    reference/cgal_arap.cpp)
+  target_include_directories(meshseq_ref PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+  target_compile_features(meshseq_ref PUBLIC cxx_std_17)
+  target_compile_options(meshseq_ref PRIVATE ${_warnings})
+  target_link_libraries(meshseq_ref PRIVATE OpenMeshCore CGAL::CGAL CGAL::Eigen3_support)
+endif()
 
 add_executable(meshseq_tests test_c_api.cpp test_real_data.cpp test_laplacian.cpp test_arap.cpp)
 target_compile_options(meshseq_tests PRIVATE ${_warnings})

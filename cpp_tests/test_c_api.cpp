@@ -78,7 +78,9 @@ meshseq_status create(const Input<T>& in, meshseq_sequence** out) {
 
 template <typename T>
 bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+  // memcmp on the null data() of empty vectors is undefined (UBSan).
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
 // Creation must fail with `want`, a message containing every fragment, the

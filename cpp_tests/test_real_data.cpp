@@ -379,7 +379,7 @@ TEST(RealDataBadInput, NanCoordinateOnTheCowIsNamed) {
   EXPECT_EQ(meshseq_sequence_new_f64(kCowV, kCowF, 3, tris.data(), pos.data(), nullptr, nullptr, &out),
             MESHSEQ_ERR_NON_FINITE_POSITION);
   EXPECT_EQ(out, kSentinel);
-  for (const std::string& f : {"frame 2 vertex 1234", "NaN", "(y)"}) {
+  for (const char* f : {"frame 2 vertex 1234", "NaN", "(y)"}) {
     EXPECT_NE(last_error().find(f), std::string::npos) << last_error();
   }
   EXPECT_EQ(meshseq_sequence_new_f32(kCowV, kCowF, 3, tris.data(), posf.data(), nullptr, nullptr, &out),

@@ -4,6 +4,9 @@
 //!    `cargo build --release --locked` in its own target dir) with the `cmake`
 //!    crate, then installs it into a staging prefix under `CARGO_TARGET_TMPDIR`;
 //! 2. configures and builds `cpp_tests/` against that prefix and runs ctest;
+//!    then two more configurations of it in their own build dirs: the C++
+//!    side under AddressSanitizer + UBSan (every test), and valgrind memcheck
+//!    on short filters (`ctest -L memcheck`);
 //! 3. moves the prefix elsewhere (the package must be relocatable) and builds
 //!    and runs `examples/quickstart.c` through `find_package(meshseq)` (shared
 //!    and static) and through plain `cc $(pkg-config ...)`.
@@ -194,6 +197,67 @@ fn cmake_package_cpp_suite_and_examples() {
         failures.push(e);
     }
     timed("ctest", t);
+
+    // (b2) Extra configurations of the same suite, each in its own build dir:
+    // AddressSanitizer + UBSan on the C++ side (every test), then valgrind
+    // memcheck on short filters (`ctest -L memcheck`).
+    for (dir, option, ctest_args, targets) in [
+        (
+            "cpp_tests_sanitize",
+            "-DMESHSEQ_SANITIZE=ON",
+            &["--parallel", "2"][..],
+            &[][..],
+        ),
+        (
+            "cpp_tests_memcheck",
+            "-DMESHSEQ_MEMCHECK=ON",
+            &["-L", "memcheck", "--parallel", "2"][..],
+            &["--target", "meshseq_tests"][..],
+        ),
+    ] {
+        let t = Instant::now();
+        let build = work.join(dir);
+        // The reference library of the plain build is reused: only the test
+        // translation units are compiled again (see cpp_tests/CMakeLists.txt).
+        let mut reference = OsString::from("-DMESHSEQ_REF_LIBRARY=");
+        reference.push(cpp_build.join("libmeshseq_ref.a"));
+        let step = try_run(
+            cmake_command()
+                .arg("-S")
+                .arg(root.join("cpp_tests"))
+                .arg("-B")
+                .arg(&build)
+                .arg(&prefix_path)
+                .arg(&data)
+                .arg(&reference)
+                .arg(option),
+            &format!("configure cpp_tests ({option})"),
+        )
+        .and_then(|_| {
+            try_run(
+                cmake_command()
+                    .arg("--build")
+                    .arg(&build)
+                    .args(["--parallel", "2"])
+                    .args(targets),
+                &format!("build cpp_tests ({option})"),
+            )
+        })
+        .and_then(|_| {
+            try_run(
+                Command::new("ctest")
+                    .arg("--test-dir")
+                    .arg(&build)
+                    .arg("--output-on-failure")
+                    .args(ctest_args),
+                &format!("ctest ({option})"),
+            )
+        });
+        if let Err(e) = step {
+            failures.push(e);
+        }
+        timed(&format!("cpp_tests {option}: configure + build + ctest"), t);
+    }
 
     // (c) Consumers of a relocated prefix: nothing may point at the old one.
     let t = Instant::now();
