@@ -120,7 +120,8 @@ struct EigenArap {
   std::vector<std::uint32_t> free_vertices;
   Sp L_fk;                                     // coupling free x known
   Eigen::SimplicialLLT<Sp> llt;
-  Eigen::MatrixXd rest, x, known;              // V x 3, V x 3, n_known x 3
+  std::vector<Eigen::Vector3d> rest, x;        // #V
+  Eigen::MatrixXd known;                       // n_known x 3
   std::vector<Eigen::Matrix3d> R;
   double factor_seconds = 0;
 
@@ -148,15 +149,15 @@ struct EigenArap {
         free_index[i] = int(free_vertices.size());
         free_vertices.push_back(std::uint32_t(i));
       }
-    rest.resize(long(V), 3);
+    rest.resize(V);
     for (std::size_t i = 0; i < V; ++i)
-      for (int c = 0; c < 3; ++c) rest(long(i), c) = m.positions[3 * i + c];
+      rest[i] = Eigen::Vector3d(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]);
     x = rest;
     known.resize(long(handles.size()), 3);
     for (std::size_t h = 0; h < handles.size(); ++h)
       for (int c = 0; c < 3; ++c) {
         known(long(h), c) = targets[3 * h + c];
-        x(long(handles[h]), c) = targets[3 * h + c];
+        x[handles[h]](c) = targets[3 * h + c];
       }
     std::vector<Eigen::Triplet<double>> ff, fk;
     for (const std::uint32_t i : free_vertices) {
@@ -186,13 +187,13 @@ struct EigenArap {
       const std::uint32_t i = free_vertices[std::size_t(r)];
       Eigen::Vector3d s = Eigen::Vector3d::Zero();
       for (const auto& [j, wij] : nbr[i])
-        s += 0.5 * wij * (R[i] + R[j]) * (rest.row(i) - rest.row(j)).transpose();
+        s += 0.5 * wij * (R[i] + R[j]) * (rest[i] - rest[j]);
       b.row(r) = s.transpose();
     }
     b -= L_fk * known;
     for (int c = 0; c < 3; ++c) {  // one column at a time
       const Eigen::VectorXd col = llt.solve(b.col(c));
-      for (long r = 0; r < nf; ++r) x(long(free_vertices[std::size_t(r)]), c) = col(r);
+      for (long r = 0; r < nf; ++r) x[free_vertices[std::size_t(r)]](c) = col(r);
     }
   }
 
@@ -200,7 +201,7 @@ struct EigenArap {
     for (std::size_t i = 0; i < V; ++i) {
       Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
       for (const auto& [j, wij] : nbr[i])
-        S += wij * (rest.row(i) - rest.row(j)).transpose() * (x.row(i) - x.row(j));
+        S += wij * (rest[i] - rest[j]) * (x[i] - x[j]).transpose();
       Eigen::JacobiSVD<Eigen::Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
       Eigen::Matrix3d U = svd.matrixU();
       Eigen::Matrix3d Rot = svd.matrixV() * U.transpose();
@@ -306,6 +307,27 @@ int main(int argc, char** argv) {
     }
     eig_iter.push_back(it);
     eig_fac.push_back(fac);
+  }
+
+  // The libigl-style baseline solves the same problem as CGAL given the same
+  // clamped weights: on the key frame, N + 1 global solves each (see
+  // test_arap.cpp for the iteration counts).
+  {
+    const TriangleMesh& f = frames[std::size_t(key)];
+    EigenArap a(f, edit.handles, key_targets);
+    a.global_step();
+    for (unsigned i = 0; i < N; ++i) {
+      a.local_step();
+      a.global_step();
+    }
+    std::vector<double> w(a.w);
+    const auto c = meshseq_ref::cgal_arap(f, edit.handles, key_targets, N + 1, &a.edges, &w);
+    double dev = 0;
+    for (std::size_t i = 0; i < V; ++i)
+      dev = std::max(dev, (a.x[i] - Eigen::Vector3d(c.positions[3 * i], c.positions[3 * i + 1],
+                                                    c.positions[3 * i + 2])).norm());
+    std::printf("check: libigl-style vs CGAL (same weights), key frame: max deviation %.2e of the "
+                "diagonal\n", dev / diag);
   }
 
   const double ci = median(cgal_iter), ei = median(eig_iter);
