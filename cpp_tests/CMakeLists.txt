@@ -44,7 +44,9 @@ endif()
 set(_test_env "MESHSEQ_DATA_DIR=${MESHSEQ_DATA_DIR}")
 if(MESHSEQ_SANITIZE)
   set(_san -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_compile_options(${_san} -g)
+  # -O1 (after the build type's -O3, so it wins): much cheaper to compile
+  # under the sanitizers, still what the sanitizer documentation recommends.
+  add_compile_options(${_san} -g -O1)
   add_link_options(${_san})
   list(APPEND _test_env "ASAN_OPTIONS=detect_leaks=1:abort_on_error=0"
                         "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
