@@ -405,6 +405,44 @@ fn concurrent_solves_on_one_handle_agree() {
 }
 
 #[test]
+fn factorisations_from_eight_threads_match_the_serial_one() {
+    // METIS keeps its random state in C globals: before its calls were
+    // serialised, concurrent orderings raced and gave other fills.
+    let st = space_time(&bar(6), None);
+    let n = st.mass.len();
+    let b = noise(n * 2, 7);
+    for ordering in [Ordering::Metis, Ordering::MetisFrameGraph] {
+        let opts = FactorOptions {
+            ordering,
+            ..FactorOptions::default()
+        };
+        let serial = Factor::new(&spec(&st, 1.0, Diagonal::None), &opts).unwrap();
+        let (fill, x) = (serial.fill(), serial.solve(&b, 2).unwrap());
+        std::thread::scope(|s| {
+            let handles: Vec<_> = (0..8)
+                .map(|_| {
+                    s.spawn(|| {
+                        (0..3)
+                            .map(|_| {
+                                let f =
+                                    Factor::new(&spec(&st, 1.0, Diagonal::None), &opts).unwrap();
+                                (f.fill(), f.solve(&b, 2).unwrap())
+                            })
+                            .collect::<Vec<_>>()
+                    })
+                })
+                .collect();
+            for h in handles {
+                for (got_fill, got_x) in h.join().unwrap() {
+                    assert_eq!(got_fill, fill, "{ordering:?}: another fill");
+                    assert!(got_x == x, "{ordering:?}: another solution");
+                }
+            }
+        });
+    }
+}
+
+#[test]
 fn factor_is_send_and_sync() {
     fn check<T: Send + Sync>() {}
     check::<Factor>();

@@ -5,6 +5,8 @@
 //! Every ordering is returned as `perm` with `perm[new] = old` (METIS's `perm`
 //! and faer's forward permutation use the same convention).
 
+use std::sync::Mutex;
+
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::sparse::SymbolicSparseColMatRef;
 use faer::sparse::linalg::{amd, cholesky::simplicial, qr};
@@ -59,15 +61,29 @@ pub(crate) fn metis(g: &Graph) -> Result<Vec<usize>> {
     Ok(perm.into_iter().map(|p| p as usize).collect())
 }
 
+/// Serialises every `METIS_NodeND` call in the process. METIS (through
+/// GKlib) keeps its random-number state in C globals that each call reseeds
+/// and then draws from, so two concurrent calls race on them: undefined
+/// behaviour, and orderings (hence fill and the solve's rounding) that depend
+/// on how the threads interleave. The lock makes every call see only its own
+/// seed. Orderings are computed once per analysis, so contention is small.
+static METIS_LOCK: Mutex<()> = Mutex::new(());
+
 /// The one call into C: `METIS_NodeND` on a validated CSR graph.
 fn node_nd(xadj: &mut [i32], adj: &mut [i32], perm: &mut [i32], iperm: &mut [i32]) -> i32 {
     let mut n = (xadj.len() - 1) as i32;
     assert!(perm.len() == n as usize && iperm.len() == n as usize);
     assert!(xadj[n as usize] as usize == adj.len());
+    // The guarded state is METIS's, not the `()`: a panic elsewhere while the
+    // lock was held (impossible here, nothing between lock and unlock panics)
+    // would not leave it inconsistent, so a poisoned lock is simply taken.
+    let _guard = METIS_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     // SAFETY: `xadj` has n+1 entries ending at `adj.len()`, every `adj` entry
     // is a vertex in 0..n (built by `free_graph`/`spatial_graph`), `perm` and
     // `iperm` have n entries; METIS only reads the graph and writes the two
     // permutations; null `vwgt`/`options` select unit weights and defaults.
+    // METIS's global state is touched by this thread alone: `_guard` holds
+    // METIS_LOCK for the whole call.
     unsafe {
         metis_sys::METIS_NodeND(
             &mut n,
@@ -159,4 +175,54 @@ pub(crate) fn inverse(perm: &[usize]) -> Vec<usize> {
         inv[old] = new;
     }
     inv
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A `w x h` grid graph (4-neighbour), big enough for METIS to take
+    /// random decisions (multilevel coarsening, refinement).
+    fn grid(w: usize, h: usize) -> Graph {
+        let mut xadj = vec![0];
+        let mut adj = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                if y > 0 {
+                    adj.push((y - 1) * w + x);
+                }
+                if x > 0 {
+                    adj.push(y * w + x - 1);
+                }
+                if x + 1 < w {
+                    adj.push(y * w + x + 1);
+                }
+                if y + 1 < h {
+                    adj.push((y + 1) * w + x);
+                }
+                xadj.push(adj.len());
+            }
+        }
+        Graph { xadj, adj }
+    }
+
+    #[test]
+    fn metis_orderings_from_many_threads_are_identical() {
+        let g = grid(60, 45);
+        let reference = metis(&g).unwrap();
+        let mut sorted = reference.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, (0..g.n()).collect::<Vec<_>>(), "not a permutation");
+        let results: Vec<Vec<Vec<usize>>> = std::thread::scope(|s| {
+            let handles: Vec<_> = (0..8)
+                .map(|_| s.spawn(|| (0..6).map(|_| metis(&g).unwrap()).collect()))
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        for (t, per_thread) in results.iter().enumerate() {
+            for (r, perm) in per_thread.iter().enumerate() {
+                assert!(perm == &reference, "thread {t}, run {r}: another ordering");
+            }
+        }
+    }
 }
