@@ -338,7 +338,11 @@ pub extern "C" fn meshseq_factor_held_rhs(
         )?;
         let x = raw::slice(x_full, len_x, "x_full")?;
         let b = raw::slice_mut(rhs_free, len_b, "rhs_free")?;
-        let mut updated = b.to_vec();
+        // The copy keeps `rhs_free` untouched on failure; it is as large as
+        // the caller's buffer, so it must fail softly (OUT_OF_MEMORY).
+        let mut updated = Vec::new();
+        updated.try_reserve_exact(b.len())?;
+        updated.extend_from_slice(b);
         f.held_rhs_correction(x, &mut updated, nrhs)?;
         b.copy_from_slice(&updated);
         Ok(())
