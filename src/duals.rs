@@ -8,7 +8,7 @@
 
 use rayon::prelude::*;
 
-use crate::error::{Error, ErrorKind, Result};
+use crate::error::{Error, ErrorKind, Result, try_vec};
 use crate::geometry::{Vec3, cross, dot, norm, sub};
 use crate::operator::LaplacianOptions;
 use crate::quadrature::{self, Integrand, NotConverged, Quadrature, Sample};
@@ -96,18 +96,20 @@ impl DualMeasures {
         if opts.degenerate == DegeneratePolicy::Fail {
             reject_degeneracies(seq)?;
         }
-        let temporal_lengths = temporal_lengths(seq, opts.beta);
-        let prism_lengths = prism_lengths(seq, &temporal_lengths);
+        // Every array here is K x V, K x E or (K-1) x F: allocated fallibly.
+        let temporal_lengths = temporal_lengths(seq, opts.beta)?;
+        let prism_lengths = prism_lengths(seq, &temporal_lengths)?;
         let prisms = prism_integrals(seq, opts)?;
         let stats = quadrature_stats(&prisms);
-        let mass = mass(seq, &prism_lengths, &prisms);
-        let spatial_weights = spatial_weights(seq, opts.spatial_dual, &prism_lengths, &prisms);
-        let temporal_duals = temporal_duals(seq, &prisms);
-        let temporal_weights = temporal_duals
-            .par_iter()
+        let mass = mass(seq, &prism_lengths, &prisms)?;
+        let spatial_weights = spatial_weights(seq, opts.spatial_dual, &prism_lengths, &prisms)?;
+        let temporal_duals = temporal_duals(seq, &prisms)?;
+        let mut temporal_weights = try_vec(temporal_duals.len(), 0.0)?;
+        temporal_weights
+            .par_iter_mut()
+            .zip(&temporal_duals)
             .zip(&temporal_lengths)
-            .map(|(&a, &h)| a / h)
-            .collect();
+            .for_each(|((w, &a), &h)| *w = a / h);
         Ok(DualMeasures {
             temporal_lengths,
             prism_lengths,
@@ -176,10 +178,10 @@ fn reject_degeneracies(seq: &MeshSequence) -> Result<()> {
 }
 
 /// `h[k][i] = hypot(sqrt(beta) (t[k+1]-t[k]), |p[k+1][i] - p[k][i]|)`, `(K-1) x V`.
-fn temporal_lengths(seq: &MeshSequence, beta: f64) -> Vec<f64> {
+fn temporal_lengths(seq: &MeshSequence, beta: f64) -> Result<Vec<f64>> {
     let (v, t) = (seq.n_vertices(), seq.times());
     let sqrt_beta = beta.sqrt();
-    let mut h = vec![0.0; (seq.n_frames() - 1) * v];
+    let mut h = try_vec((seq.n_frames() - 1) * v, 0.0)?;
     h.par_chunks_mut(v).enumerate().for_each(|(k, hk)| {
         let dt = sqrt_beta * (t[k + 1] - t[k]);
         let (p0, p1) = (seq.frame(k), seq.frame(k + 1));
@@ -188,13 +190,13 @@ fn temporal_lengths(seq: &MeshSequence, beta: f64) -> Vec<f64> {
             *hi = dt.hypot(dot(d, d).sqrt());
         }
     });
-    h
+    Ok(h)
 }
 
 /// `H[k][f] = (h[k][a] + h[k][b] + h[k][c]) / 3`, `(K-1) x F`.
-fn prism_lengths(seq: &MeshSequence, h: &[f64]) -> Vec<f64> {
+fn prism_lengths(seq: &MeshSequence, h: &[f64]) -> Result<Vec<f64>> {
     let (v, tris) = (seq.n_vertices(), seq.connectivity().triangles());
-    let mut big_h = vec![0.0; (seq.n_frames() - 1) * tris.len()];
+    let mut big_h = try_vec((seq.n_frames() - 1) * tris.len(), 0.0)?;
     big_h
         .par_chunks_mut(tris.len())
         .enumerate()
@@ -204,14 +206,14 @@ fn prism_lengths(seq: &MeshSequence, h: &[f64]) -> Vec<f64> {
                 *out = (hv[t[0] as usize] + hv[t[1] as usize] + hv[t[2] as usize]) / 3.0;
             }
         });
-    big_h
+    Ok(big_h)
 }
 
 /// All prism integrals, `(K-1) x F`, in parallel chunks; the first error in
 /// (interval, triangle) order is returned.
 fn prism_integrals(seq: &MeshSequence, opts: &LaplacianOptions) -> Result<Vec<PrismIntegrals>> {
     let n_tris = seq.n_triangles();
-    let mut out = vec![PrismIntegrals::default(); (seq.n_frames() - 1) * n_tris];
+    let mut out = try_vec((seq.n_frames() - 1) * n_tris, PrismIntegrals::default())?;
     let results: Vec<Result<()>> = out
         .par_chunks_mut(PRISM_CHUNK)
         .enumerate()
@@ -544,10 +546,10 @@ fn quadrature_stats(prisms: &[PrismIntegrals]) -> QuadratureStats {
 
 /// `m[k][i]`, `K x V` (SPEC §3.1): incident triangles in increasing order, each
 /// with its half interval after frame k, then the one before.
-fn mass(seq: &MeshSequence, big_h: &[f64], prisms: &[PrismIntegrals]) -> Vec<f64> {
+fn mass(seq: &MeshSequence, big_h: &[f64], prisms: &[PrismIntegrals]) -> Result<Vec<f64>> {
     let (v, nf, n_tris) = (seq.n_vertices(), seq.n_frames(), seq.n_triangles());
     let conn = seq.connectivity();
-    let mut m = vec![0.0; nf * v];
+    let mut m = try_vec(nf * v, 0.0)?;
     m.par_chunks_mut(v).enumerate().for_each(|(k, mk)| {
         for (i, mi) in mk.iter_mut().enumerate() {
             let mut sum = 0.0;
@@ -565,7 +567,7 @@ fn mass(seq: &MeshSequence, big_h: &[f64], prisms: &[PrismIntegrals]) -> Vec<f64
             *mi = sum / 3.0;
         }
     });
-    m
+    Ok(m)
 }
 
 /// `w[k][e]`, `K x E` (SPEC §3.2): the edge's triangles in
@@ -576,13 +578,13 @@ fn spatial_weights(
     dual: SpatialDual,
     big_h: &[f64],
     prisms: &[PrismIntegrals],
-) -> Vec<f64> {
+) -> Result<Vec<f64>> {
     let (nf, n_tris) = (seq.n_frames(), seq.n_triangles());
     let conn = seq.connectivity();
     let (edges, edge_tris, tri_edges) =
         (conn.edges(), conn.edge_triangles(), conn.triangle_edges());
     let n_edges = edges.len();
-    let mut w = vec![0.0; nf * n_edges];
+    let mut w = try_vec(nf * n_edges, 0.0)?;
     w.par_chunks_mut(n_edges).enumerate().for_each(|(k, wk)| {
         for (e, we) in wk.iter_mut().enumerate() {
             let mut sum = 0.0;
@@ -615,14 +617,14 @@ fn spatial_weights(
             };
         }
     });
-    w
+    Ok(w)
 }
 
 /// `dualT[k][i] = (1/3) sum_f A_f(1/2)`, `(K-1) x V` (SPEC §3.3).
-fn temporal_duals(seq: &MeshSequence, prisms: &[PrismIntegrals]) -> Vec<f64> {
+fn temporal_duals(seq: &MeshSequence, prisms: &[PrismIntegrals]) -> Result<Vec<f64>> {
     let (v, n_tris) = (seq.n_vertices(), seq.n_triangles());
     let conn = seq.connectivity();
-    let mut d = vec![0.0; (seq.n_frames() - 1) * v];
+    let mut d = try_vec((seq.n_frames() - 1) * v, 0.0)?;
     d.par_chunks_mut(v).enumerate().for_each(|(k, dk)| {
         let pk = &prisms[k * n_tris..(k + 1) * n_tris];
         for (i, di) in dk.iter_mut().enumerate() {
@@ -634,7 +636,7 @@ fn temporal_duals(seq: &MeshSequence, prisms: &[PrismIntegrals]) -> Vec<f64> {
             *di = sum / 3.0;
         }
     });
-    d
+    Ok(d)
 }
 
 #[cfg(test)]

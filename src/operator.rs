@@ -12,7 +12,7 @@ use rayon::prelude::*;
 
 use crate::connectivity::Connectivity;
 use crate::duals::{DualMeasures, QuadratureStats, SpatialDual};
-use crate::error::{Error, ErrorKind, Result, checked_mul};
+use crate::error::{Error, ErrorKind, Result, checked_mul, try_vec};
 use crate::quadrature::Quadrature;
 use crate::sequence::{DegeneratePolicy, MeshSequence};
 use crate::sparse::{CsrMatrix, SparsityPattern};
@@ -135,8 +135,11 @@ fn space_time_pattern_from(t: &RowTemplate, n_frames: usize) -> Result<Arc<Spars
             format!("V*K = {n} does not fit 32-bit column indices"),
         ));
     }
-    let indptr = row_pointers(t, n_frames);
-    let mut indices = vec![0u32; indptr[n]];
+    // The pattern, the values and their scaled copies are the operator's
+    // largest arrays (nnz ~ 9VK entries each): allocated fallibly, so a
+    // sequence too long for the memory left is OUT_OF_MEMORY, not an abort.
+    let indptr = row_pointers(t, n_frames)?;
+    let mut indices = try_vec(indptr[n], 0u32)?;
     for_each_frame_mut(&mut indices, &indptr, v, |k, out| {
         let mut p = 0;
         for i in 0..v {
@@ -158,9 +161,10 @@ fn space_time_pattern_from(t: &RowTemplate, n_frames: usize) -> Result<Arc<Spars
     Ok(Arc::new(SparsityPattern::new(n, indptr, indices)?))
 }
 
-fn row_pointers(t: &RowTemplate, n_frames: usize) -> Vec<usize> {
+fn row_pointers(t: &RowTemplate, n_frames: usize) -> Result<Vec<usize>> {
     let v = t.offsets.len() - 1;
-    let mut indptr = Vec::with_capacity(v * n_frames + 1);
+    let mut indptr = Vec::new();
+    indptr.try_reserve_exact(v * n_frames + 1)?;
     indptr.push(0);
     let mut total = 0;
     for k in 0..n_frames {
@@ -170,7 +174,7 @@ fn row_pointers(t: &RowTemplate, n_frames: usize) -> Vec<usize> {
             indptr.push(total);
         }
     }
-    indptr
+    Ok(indptr)
 }
 
 /// Runs `fill(k, entries of frame k's rows)` for every frame in parallel.
@@ -276,18 +280,22 @@ impl Laplacian {
     ) -> Result<Laplacian> {
         opts.validate()?;
         let measures = DualMeasures::new(&seq, opts)?;
-        let stiffness = stiffness_values(&seq, &template, &pattern, &measures);
+        let stiffness = stiffness_values(&seq, &template, &pattern, &measures)?;
         // Scale factors 1/sqrt(m) and 1/m (0 for a vertex without mass).
         let inverse = |x: f64| if x == 0.0 { 0.0 } else { 1.0 / x };
-        let inv_root: Vec<f64> = measures
-            .mass()
-            .par_iter()
-            .map(|m| inverse(m.sqrt()))
-            .collect();
-        let inv_mass: Vec<f64> = measures.mass().par_iter().map(|&m| inverse(m)).collect();
+        let mass = measures.mass();
+        let (mut inv_root, mut inv_mass) = (try_vec(mass.len(), 0.0)?, try_vec(mass.len(), 0.0)?);
+        inv_root
+            .par_iter_mut()
+            .zip(&mut inv_mass)
+            .zip(mass)
+            .for_each(|((r, i), &m)| {
+                *r = inverse(m.sqrt());
+                *i = inverse(m);
+            });
         // s_r * s_c is commutative, so L stays exactly symmetric.
-        let symmetric = scaled(&pattern, &stiffness, |r, c| inv_root[r] * inv_root[c]);
-        let unsymmetric = scaled(&pattern, &stiffness, |r, _| inv_mass[r]);
+        let symmetric = scaled(&pattern, &stiffness, |r, c| inv_root[r] * inv_root[c])?;
+        let unsymmetric = scaled(&pattern, &stiffness, |r, _| inv_mass[r])?;
         let n_vertices = seq.n_vertices();
         for (name, values) in [
             ("the mass", measures.mass()),
@@ -412,11 +420,11 @@ fn stiffness_values(
     template: &RowTemplate,
     pattern: &SparsityPattern,
     measures: &DualMeasures,
-) -> Vec<f64> {
+) -> Result<Vec<f64>> {
     let (v, nf) = (seq.n_vertices(), seq.n_frames());
     let n_edges = seq.connectivity().n_edges();
     let (w, wt) = (measures.spatial_weights(), measures.temporal_weights());
-    let mut values = vec![0.0; pattern.nnz()];
+    let mut values = try_vec(pattern.nnz(), 0.0)?;
     for_each_frame_mut(&mut values, pattern.indptr(), v, |k, out| {
         let wk = &w[k * n_edges..(k + 1) * n_edges];
         let mut p = 0;
@@ -444,7 +452,7 @@ fn stiffness_values(
             out[diagonal_at] = -off_sum;
         }
     });
-    values
+    Ok(values)
 }
 
 /// `W[r][c] * factor(r, c)` on the pattern.
@@ -452,9 +460,9 @@ fn scaled(
     pattern: &SparsityPattern,
     stiffness: &[f64],
     factor: impl Fn(usize, usize) -> f64 + Sync,
-) -> Vec<f64> {
+) -> Result<Vec<f64>> {
     let (indptr, indices) = (pattern.indptr(), pattern.indices());
-    let mut out = vec![0.0; stiffness.len()];
+    let mut out = try_vec(stiffness.len(), 0.0)?;
     out.par_chunks_mut(4096)
         .enumerate()
         .for_each(|(chunk, block)| {
@@ -469,5 +477,5 @@ fn scaled(
                 *o = stiffness[p] * factor(r, indices[p] as usize);
             }
         });
-    out
+    Ok(out)
 }
