@@ -47,6 +47,12 @@ pub fn parse_obj(text: &str, name: &str) -> Result<ObjMesh> {
         }
     };
     let positions: Vec<Vec3> = object.vertices.iter().map(|v| [v.x, v.y, v.z]).collect();
+    // An object without `v` lines (e.g. only `vt` or `vn`) is as empty as a
+    // file without objects: refuse both alike, so that whatever parses can
+    // be written and parsed back.
+    if positions.is_empty() {
+        return Err(Error::new(ErrorKind::Parse, format!("{name}: no vertices")));
+    }
     let mut triangles = Vec::new();
     for shape in object.geometry.iter().flat_map(|g| &g.shapes) {
         match shape.primitive {
