@@ -89,19 +89,18 @@ impl BarShape {
         let positions = (0..n_frames)
             .flat_map(|k| self.bent_positions(max_angle * k as f64 / denom))
             .collect();
-        MeshSequence::new(
-            self.n_vertices(),
-            self.triangles(),
-            positions,
-            None,
-            SequenceOptions::default(),
-        )
+        self.sequence(positions)
     }
 
     /// `n_frames` identical copies of the rest bar (paper Fig. 3 input).
     pub fn static_sequence(&self, n_frames: usize) -> Result<MeshSequence> {
         let rest = self.rest_positions();
         let positions = (0..n_frames).flat_map(|_| rest.iter().copied()).collect();
+        self.sequence(positions)
+    }
+
+    /// The bar's sequence with the given frame-major positions, times 0, 1, ...
+    fn sequence(&self, positions: Vec<Vec3>) -> Result<MeshSequence> {
         MeshSequence::new(
             self.n_vertices(),
             self.triangles(),

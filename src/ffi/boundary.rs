@@ -77,20 +77,7 @@ fn fail(error: &Error) -> meshseq_status {
 
 /// Runs `body` for entry point `entry` (a fallible call without a handle).
 pub(crate) fn call(entry: &'static str, body: impl FnOnce() -> Result<()>) -> meshseq_status {
-    match catch_unwind(AssertUnwindSafe(|| {
-        fault_point(entry);
-        body()
-    })) {
-        Ok(Ok(())) => MESHSEQ_OK,
-        Ok(Err(e)) => fail(&e),
-        Err(payload) => {
-            last_error::set_message(&format!(
-                "internal error in {entry}: {}",
-                panic_text(&*payload)
-            ));
-            MESHSEQ_ERR_INTERNAL
-        }
-    }
+    guarded(entry, None, body)
 }
 
 /// Runs `body` on the handle behind `ptr` for entry point `entry`: NULL and
@@ -106,7 +93,9 @@ pub(crate) fn call_on<H: Opaque>(
         return null_argument(entry, H::NAME);
     };
     let handle = h.handle();
-    guarded(entry, H::NAME, &handle.poisoned, || body(handle.get()))
+    guarded(entry, Some((H::NAME, &handle.poisoned)), || {
+        body(handle.get())
+    })
 }
 
 /// As [`call_on`] for calls that change the handle (`ptr` is `*mut`): the
@@ -123,18 +112,20 @@ pub(crate) fn call_on_mut<H: OpaqueMut>(
         return null_argument(entry, H::NAME);
     };
     let Handle { value, poisoned } = h.handle_mut();
-    guarded(entry, H::NAME, poisoned, || body(value))
+    guarded(entry, Some((H::NAME, &*poisoned)), || body(value))
 }
 
-/// The panic boundary of a call on a handle named `name` with poison flag
-/// `poisoned`.
+/// The panic boundary of every entry point. `handle` is the name and poison
+/// flag of the handle the call works on, if any: a poisoned handle refuses
+/// the call, and a panic poisons it.
 fn guarded(
     entry: &'static str,
-    name: &str,
-    poisoned: &AtomicBool,
+    handle: Option<(&str, &AtomicBool)>,
     body: impl FnOnce() -> Result<()>,
 ) -> meshseq_status {
-    if poisoned.load(Ordering::Acquire) {
+    if let Some((name, poisoned)) = handle
+        && poisoned.load(Ordering::Acquire)
+    {
         last_error::set_message(&format!(
             "{entry}: the {name} was poisoned by an earlier internal error"
         ));
@@ -147,11 +138,15 @@ fn guarded(
         Ok(Ok(())) => MESHSEQ_OK,
         Ok(Err(e)) => fail(&e),
         Err(payload) => {
-            poisoned.store(true, Ordering::Release);
-            last_error::set_message(&format!(
-                "internal error in {entry}: {}; the {name} is now poisoned",
-                panic_text(&*payload)
-            ));
+            let text = panic_text(&*payload);
+            let message = match handle {
+                Some((name, poisoned)) => {
+                    poisoned.store(true, Ordering::Release);
+                    format!("internal error in {entry}: {text}; the {name} is now poisoned")
+                }
+                None => format!("internal error in {entry}: {text}"),
+            };
+            last_error::set_message(&message);
             MESHSEQ_ERR_INTERNAL
         }
     }
