@@ -461,7 +461,7 @@ fn stats_out(st: &ArapStats, struct_size: usize) -> meshseq_arap_stats {
 /// the tolerance or the iteration limit.
 ///
 /// @param session   The session (one thread at a time).
-/// @param progress  Called after every iteration, or NULL.
+/// @param progress  Called after the initial guess (iteration 0) and after every iteration, or NULL.
 /// @param user_data Passed to `progress` as is.
 /// @param stats     Out (may be NULL): what the run did; its struct_size must be set by the caller.
 /// @return MESHSEQ_OK; MESHSEQ_ERR_CANCELLED (the callback asked; the previous result is kept);
