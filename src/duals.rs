@@ -6,6 +6,8 @@
 //! all integrals are computed independently in parallel and then summed per
 //! output entry in a fixed order: results do not depend on the thread count.
 
+use std::sync::atomic::{AtomicUsize, Ordering as AtomicOrdering};
+
 use rayon::prelude::*;
 
 use crate::error::{Error, ErrorKind, Result, try_vec};
@@ -79,10 +81,6 @@ const HALVES: [(f64, f64); 2] = [(0.0, 0.5), (0.5, 1.0)];
 
 /// [`HalfIntegrals::depth`] of a fixed-node integral.
 const NOT_ADAPTIVE: u8 = u8::MAX;
-
-/// Entries per parallel task when integrating prisms (errors are reported for
-/// the first failing prism in (interval, triangle) order whatever the schedule).
-const PRISM_CHUNK: usize = 2048;
 
 impl DualMeasures {
     /// Computes all measures of `seq` with `opts` (validated by the caller).
@@ -209,24 +207,27 @@ fn prism_lengths(seq: &MeshSequence, h: &[f64]) -> Result<Vec<f64>> {
     Ok(big_h)
 }
 
-/// All prism integrals, `(K-1) x F`, in parallel chunks; the first error in
+/// All prism integrals, `(K-1) x F`, in parallel; the first error in
 /// (interval, triangle) order is returned.
 fn prism_integrals(seq: &MeshSequence, opts: &LaplacianOptions) -> Result<Vec<PrismIntegrals>> {
     let n_tris = seq.n_triangles();
-    let mut out = try_vec((seq.n_frames() - 1) * n_tris, PrismIntegrals::default())?;
-    let results: Vec<Result<()>> = out
-        .par_chunks_mut(PRISM_CHUNK)
-        .enumerate()
-        .map(|(chunk, slots)| {
-            for (offset, slot) in slots.iter_mut().enumerate() {
-                let idx = chunk * PRISM_CHUNK + offset;
-                *slot = prism(seq, opts, idx / n_tris, idx % n_tris)?;
-            }
-            Ok(())
+    let n = (seq.n_frames() - 1) * n_tris;
+    // Filled in place (no zero-fill of the operator's largest intermediate
+    // array); a failing prism is only marked here and recomputed for its error.
+    let mut out = Vec::new();
+    out.try_reserve_exact(n)?;
+    let first_error = AtomicUsize::new(usize::MAX);
+    out.par_extend((0..n).into_par_iter().map(|idx| {
+        prism(seq, opts, idx / n_tris, idx % n_tris).unwrap_or_else(|_| {
+            first_error.fetch_min(idx, AtomicOrdering::Relaxed);
+            PrismIntegrals::default()
         })
-        .collect();
-    results.into_iter().collect::<Result<()>>()?;
-    Ok(out)
+    }));
+    match first_error.into_inner() {
+        usize::MAX => Ok(out),
+        idx => Err(prism(seq, opts, idx / n_tris, idx % n_tris)
+            .expect_err("a prism that failed once fails again")),
+    }
 }
 
 /// The corner positions of triangle `f` at frames `k` and `k+1`.
@@ -240,14 +241,15 @@ fn corners(seq: &MeshSequence, k: usize, f: usize) -> ([Vec3; 3], [Vec3; 3]) {
 /// (opposite corner `c`, from corner `c+1` to `c+2`) `e_c = s_c + lambda d_c`:
 /// the normal `n = e_1 x e_2 = n0 + lambda n1 + lambda^2 n2` (a vector
 /// polynomial, so `|n|` keeps the accuracy of the interpolated edges near a
-/// collapse), and the quadratics `-e_{c+1}.e_{c+2}` (`|e_{c+1}||e_{c+2}| cos
-/// theta_c`) and `|e_c|^2`. Evaluating them costs a fraction of re-forming
-/// the edges and products at every node.
+/// collapse) and the quadratics `-e_{c+1}.e_{c+2}` (`|e_{c+1}||e_{c+2}| cos
+/// theta_c`). Evaluating them costs a fraction of re-forming the edges and
+/// products at every node. The edges are kept for the rarely needed lengths.
 #[derive(Debug, Clone, Copy)]
 struct MovingTriangle {
     normal: [Vec3; 3],
     cos: [[f64; 3]; 3],
-    squared_lengths: [[f64; 3]; 3],
+    start: [Vec3; 3],
+    delta: [Vec3; 3],
 }
 
 /// `[u.v, u.dv + du.v, du.dv]`: coefficients of `(u + l du).(v + l dv)`.
@@ -265,17 +267,24 @@ impl MovingTriangle {
         let edge = |q: &[Vec3; 3], c: usize| sub(q[(c + 2) % 3], q[(c + 1) % 3]);
         let s = [0, 1, 2].map(|c| edge(&q0, c));
         let d = [0, 1, 2].map(|c| sub(edge(&q1, c), s[c]));
-        let n1 = [0, 1, 2].map(|x| cross(s[1], d[2])[x] + cross(d[1], s[2])[x]);
+        let (sd, ds) = (cross(s[1], d[2]), cross(d[1], s[2]));
+        let n1 = [0, 1, 2].map(|x| sd[x] + ds[x]);
         let cos = [0, 1, 2].map(|c| {
             let (a, b) = ((c + 1) % 3, (c + 2) % 3);
             dot_poly(s[a], d[a], s[b], d[b]).map(|x| -x)
         });
-        let squared_lengths = [0, 1, 2].map(|c| dot_poly(s[c], d[c], s[c], d[c]));
         MovingTriangle {
             normal: [cross(s[1], s[2]), n1, cross(d[1], d[2])],
             cos,
-            squared_lengths,
+            start: s,
+            delta: d,
         }
+    }
+
+    /// `|e_c|^2` as a quadratic in `lambda`.
+    fn squared_length(&self, c: usize) -> [f64; 3] {
+        let (s, d) = (self.start[c], self.delta[c]);
+        dot_poly(s, d, s, d)
     }
 
     /// `|n(lambda)| = 2 A(lambda)` (`sqrt(n.n)`: coordinates are far from overflow).
@@ -309,54 +318,57 @@ impl Integrand<4> for CotangentIntegrand<'_> {
     }
 
     fn sample(&self, l: f64) -> Sample<4> {
-        self.samples(&[l])[0]
+        let value = self.value(l);
+        let envelope = self.envelope_sum(&[l], &[1.0]);
+        Sample { value, envelope }
     }
 
-    /// Written point-parallel (structure of arrays) so the square roots and
-    /// divisions of the `M` points vectorise.
+    /// The `M` points evaluated side by side (structure of arrays: the square
+    /// roots and divisions of independent points overlap), then summed in point order with
+    /// the same operations as [`Integrand::value`] (so both give the same bits).
     #[inline]
-    fn values<const M: usize>(&self, ls: &[f64; M]) -> [[f64; 4]; M] {
+    fn weighted_sum<const M: usize>(&self, ls: &[f64; M], ws: &[f64; M]) -> [f64; 4] {
         let t = self.0;
         let twice_area: [f64; M] = std::array::from_fn(|q| t.twice_area(ls[q]));
         let inv: [f64; M] = std::array::from_fn(|q| 0.5 / twice_area[q]);
-        std::array::from_fn(|q| {
-            let l = ls[q];
-            [
-                0.5 * twice_area[q],
-                quadratic(&t.cos[0], l) * inv[q],
-                quadratic(&t.cos[1], l) * inv[q],
-                quadratic(&t.cos[2], l) * inv[q],
-            ]
-        })
+        let mut sum = [0.0; 4];
+        for q in 0..M {
+            sum[0] += ws[q] * (0.5 * twice_area[q]);
+            for c in 0..3 {
+                sum[c + 1] += ws[q] * (quadratic(&t.cos[c], ls[q]) * inv[q]);
+            }
+        }
+        sum
     }
 
-    fn samples<const M: usize>(&self, ls: &[f64; M]) -> [Sample<4>; M] {
+    /// The area is its own envelope; for the cotangents, `1/(2 sin theta) =
+    /// sqrt(1/4 + (cot/2)^2) >= max(1/2, |cot/2|)` pointwise, and the weights
+    /// are positive and sum to the width, so `S >= max(width/2, |Q8|)`.
+    #[inline]
+    fn scale_lower_bound(&self, q8: &[f64; 4], width: f64) -> Option<[f64; 4]> {
+        let cot = |q: f64| q.abs().max(0.5 * width);
+        Some([q8[0].abs(), cot(q8[1]), cot(q8[2]), cot(q8[3])])
+    }
+
+    /// The area and `1/(2 sin theta_c) = |e_a| |e_b| / (2 |n|)`, points side by side.
+    fn envelope_sum<const M: usize>(&self, ls: &[f64; M], ws: &[f64; M]) -> [f64; 4] {
         let t = self.0;
         let twice_area: [f64; M] = std::array::from_fn(|q| t.twice_area(ls[q]));
         let inv: [f64; M] = std::array::from_fn(|q| 0.5 / twice_area[q]);
         let length = |c: usize| -> [f64; M] {
-            std::array::from_fn(|q| quadratic(&t.squared_lengths[c], ls[q]).sqrt())
+            let squared = t.squared_length(c);
+            std::array::from_fn(|q| quadratic(&squared, ls[q]).sqrt())
         };
-        let (l0, l1, l2) = (length(0), length(1), length(2));
-        std::array::from_fn(|q| {
-            let (l, i) = (ls[q], inv[q]);
-            let area = 0.5 * twice_area[q];
-            Sample {
-                value: [
-                    area,
-                    quadratic(&t.cos[0], l) * i,
-                    quadratic(&t.cos[1], l) * i,
-                    quadratic(&t.cos[2], l) * i,
-                ],
-                // 1/(2 sin theta_c) = |e_a| |e_b| / (2 |n|).
-                envelope: [
-                    area,
-                    l1[q] * l2[q] * i,
-                    l2[q] * l0[q] * i,
-                    l0[q] * l1[q] * i,
-                ],
+        let lengths = [length(0), length(1), length(2)];
+        let mut sum = [0.0; 4];
+        for q in 0..M {
+            sum[0] += ws[q] * (0.5 * twice_area[q]);
+            for c in 0..3 {
+                let (a, b) = ((c + 1) % 3, (c + 2) % 3);
+                sum[c + 1] += ws[q] * (lengths[a][q] * lengths[b][q] * inv[q]);
             }
-        })
+        }
+        sum
     }
 }
 
@@ -375,6 +387,10 @@ impl Integrand<1> for AreaIntegrand<'_> {
             value,
             envelope: value,
         }
+    }
+
+    fn scale_lower_bound(&self, q8: &[f64; 1], _width: f64) -> Option<[f64; 1]> {
+        Some([q8[0].abs()])
     }
 }
 
@@ -547,94 +563,94 @@ fn quadrature_stats(prisms: &[PrismIntegrals]) -> QuadratureStats {
 /// `m[k][i]`, `K x V` (SPEC §3.1): incident triangles in increasing order, each
 /// with its half interval after frame k, then the one before.
 fn mass(seq: &MeshSequence, big_h: &[f64], prisms: &[PrismIntegrals]) -> Result<Vec<f64>> {
-    let (v, nf, n_tris) = (seq.n_vertices(), seq.n_frames(), seq.n_triangles());
-    let conn = seq.connectivity();
+    let (v, nf) = (seq.n_vertices(), seq.n_frames());
+    let tris = seq.connectivity().triangles();
     let mut m = try_vec(nf * v, 0.0)?;
     m.par_chunks_mut(v).enumerate().for_each(|(k, mk)| {
-        for (i, mi) in mk.iter_mut().enumerate() {
-            let mut sum = 0.0;
-            for &f in conn.triangles_of_vertex(i) {
-                let f = f as usize;
-                if k + 1 < nf {
-                    let idx = k * n_tris + f;
-                    sum += big_h[idx] * prisms[idx].halves[0].area;
-                }
-                if k > 0 {
-                    let idx = (k - 1) * n_tris + f;
-                    sum += big_h[idx] * prisms[idx].halves[1].area;
-                }
+        for_each_half(k, nf, big_h, prisms, |f, h, half| {
+            for &i in &tris[f] {
+                mk[i as usize] += h * half.area;
             }
-            *mi = sum / 3.0;
-        }
+        });
+        mk.iter_mut().for_each(|x| *x /= 3.0);
     });
     Ok(m)
 }
 
-/// `w[k][e]`, `K x E` (SPEC §3.2): the edge's triangles in
-/// [`crate::connectivity::Connectivity::edge_triangles`] order, each with its
-/// half interval after frame k, then the one before.
+/// Calls `add(f, H, half integrals)` for the half intervals next to frame `k`:
+/// triangles in increasing order, for each the half after frame `k`, then the
+/// one before. Scattering in this order sums every vertex's and edge's terms in
+/// the order of its sorted incident triangles, reading `prisms` sequentially.
+fn for_each_half(
+    k: usize,
+    nf: usize,
+    big_h: &[f64],
+    prisms: &[PrismIntegrals],
+    mut add: impl FnMut(usize, f64, &HalfIntegrals),
+) {
+    let n_tris = prisms.len() / (nf - 1);
+    let interval = |j: usize| {
+        (
+            &big_h[j * n_tris..][..n_tris],
+            &prisms[j * n_tris..][..n_tris],
+        )
+    };
+    let after = (k + 1 < nf).then(|| interval(k));
+    let before = (k > 0).then(|| interval(k - 1));
+    for f in 0..n_tris {
+        if let Some((h, p)) = after {
+            add(f, h[f], &p[f].halves[0]);
+        }
+        if let Some((h, p)) = before {
+            add(f, h[f], &p[f].halves[1]);
+        }
+    }
+}
+
+/// `w[k][e]`, `K x E` (SPEC §3.2): the edge's triangles in increasing order
+/// (as [`crate::connectivity::Connectivity::edge_triangles`] lists them), each
+/// with its half interval after frame k, then the one before.
 fn spatial_weights(
     seq: &MeshSequence,
     dual: SpatialDual,
     big_h: &[f64],
     prisms: &[PrismIntegrals],
 ) -> Result<Vec<f64>> {
-    let (nf, n_tris) = (seq.n_frames(), seq.n_triangles());
+    let nf = seq.n_frames();
     let conn = seq.connectivity();
-    let (edges, edge_tris, tri_edges) =
-        (conn.edges(), conn.edge_triangles(), conn.triangle_edges());
+    let (edges, tri_edges) = (conn.edges(), conn.triangle_edges());
     let n_edges = edges.len();
     let mut w = try_vec(nf * n_edges, 0.0)?;
     w.par_chunks_mut(n_edges).enumerate().for_each(|(k, wk)| {
-        for (e, we) in wk.iter_mut().enumerate() {
-            let mut sum = 0.0;
-            for &f in edge_tris[e]
-                .iter()
-                .filter(|&&f| f != crate::connectivity::NO_TRIANGLE)
-            {
-                let f = f as usize;
-                let c = tri_edges[f]
-                    .iter()
-                    .position(|&x| x as usize == e)
-                    .expect("edge belongs to its triangle");
-                if k + 1 < nf {
-                    let idx = k * n_tris + f;
-                    sum += big_h[idx] * prisms[idx].halves[0].spatial[c];
-                }
-                if k > 0 {
-                    let idx = (k - 1) * n_tris + f;
-                    sum += big_h[idx] * prisms[idx].halves[1].spatial[c];
-                }
+        for_each_half(k, nf, big_h, prisms, |f, h, half| {
+            for (c, &e) in tri_edges[f].iter().enumerate() {
+                wk[e as usize] += h * half.spatial[c];
             }
-            *we = match dual {
-                SpatialDual::Cotangent => sum,
-                SpatialDual::Barycentric => {
-                    let p = seq.frame(k);
-                    let [i, j] = edges[e];
-                    let l = norm(sub(p[i as usize], p[j as usize]));
-                    if l > 0.0 { sum / l } else { 0.0 }
-                }
-            };
+        });
+        if dual == SpatialDual::Barycentric {
+            let p = seq.frame(k);
+            for (we, &[i, j]) in wk.iter_mut().zip(edges) {
+                let l = norm(sub(p[i as usize], p[j as usize]));
+                *we = if l > 0.0 { *we / l } else { 0.0 };
+            }
         }
     });
     Ok(w)
 }
 
-/// `dualT[k][i] = (1/3) sum_f A_f(1/2)`, `(K-1) x V` (SPEC §3.3).
+/// `dualT[k][i] = (1/3) sum_f A_f(1/2)`, `(K-1) x V` (SPEC §3.3), incident
+/// triangles in increasing order.
 fn temporal_duals(seq: &MeshSequence, prisms: &[PrismIntegrals]) -> Result<Vec<f64>> {
     let (v, n_tris) = (seq.n_vertices(), seq.n_triangles());
-    let conn = seq.connectivity();
+    let tris = seq.connectivity().triangles();
     let mut d = try_vec((seq.n_frames() - 1) * v, 0.0)?;
     d.par_chunks_mut(v).enumerate().for_each(|(k, dk)| {
-        let pk = &prisms[k * n_tris..(k + 1) * n_tris];
-        for (i, di) in dk.iter_mut().enumerate() {
-            let sum: f64 = conn
-                .triangles_of_vertex(i)
-                .iter()
-                .map(|&f| pk[f as usize].mid_area)
-                .sum();
-            *di = sum / 3.0;
+        for (t, p) in tris.iter().zip(&prisms[k * n_tris..(k + 1) * n_tris]) {
+            for &i in t {
+                dk[i as usize] += p.mid_area;
+            }
         }
+        dk.iter_mut().for_each(|x| *x /= 3.0);
     });
     Ok(d)
 }
@@ -642,6 +658,80 @@ fn temporal_duals(seq: &MeshSequence, prisms: &[PrismIntegrals]) -> Result<Vec<f
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The cotangent integrand without its cheap scale bound: every integral
+    /// takes the full path of SPEC §3.4 (envelopes at the top-level nodes).
+    struct WithoutBound<'a>(CotangentIntegrand<'a>);
+
+    impl Integrand<4> for WithoutBound<'_> {
+        fn value(&self, l: f64) -> [f64; 4] {
+            self.0.value(l)
+        }
+        fn sample(&self, l: f64) -> Sample<4> {
+            self.0.sample(l)
+        }
+        fn weighted_sum<const M: usize>(&self, ls: &[f64; M], ws: &[f64; M]) -> [f64; 4] {
+            self.0.weighted_sum(ls, ws)
+        }
+        fn envelope_sum<const M: usize>(&self, ls: &[f64; M], ws: &[f64; M]) -> [f64; 4] {
+            self.0.envelope_sum(ls, ws)
+        }
+    }
+
+    #[test]
+    fn the_scale_bound_changes_no_bit() {
+        // Random triangles under large random motions (obtuse, nearly flat,
+        // angles crossing 90 degrees), and a right angle that stays right.
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut uniform = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut cases: Vec<([Vec3; 3], [Vec3; 3])> = (0..3000)
+            .map(|n| {
+                let motion = [0.01, 0.1, 0.5][n % 3];
+                let q0: [Vec3; 3] =
+                    std::array::from_fn(|_| [uniform(), uniform(), 0.3 * uniform()]);
+                let q1 = q0.map(|p| p.map(|x| x + motion * uniform()));
+                (q0, q1)
+            })
+            .collect();
+        let right = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        cases.push((right, right.map(|p| p.map(|x| 2.0 * x))));
+        let (mut fast, mut bisected) = (0, 0);
+        for (q0, q1) in cases {
+            let t = MovingTriangle::new(q0, q1);
+            for (l0, l1) in HALVES {
+                let with = quadrature::adaptive_integrand(&CotangentIntegrand(&t), l0, l1, 1e-10);
+                let without = quadrature::adaptive_integrand(
+                    &WithoutBound(CotangentIntegrand(&t)),
+                    l0,
+                    l1,
+                    1e-10,
+                );
+                match (with, without) {
+                    (Ok(a), Ok(b)) => {
+                        assert_eq!(a.depth, b.depth);
+                        assert_eq!(a.value.map(f64::to_bits), b.value.map(f64::to_bits));
+                        if a.depth == 0 {
+                            fast += 1;
+                        } else {
+                            bisected += 1;
+                        }
+                    }
+                    (Err(a), Err(b)) => assert_eq!(a, b),
+                    (a, b) => panic!("{a:?} vs {b:?}"),
+                }
+            }
+        }
+        // Both paths were exercised.
+        assert!(
+            fast > 100 && bisected > 10,
+            "{fast} accepted at once, {bisected} bisected"
+        );
+    }
 
     /// Composite 16-node Gauss–Legendre on 4096 pieces, split at `lambda*`.
     fn reference(a: Vec3, d: Vec3, l0: f64, l1: f64) -> f64 {

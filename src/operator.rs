@@ -184,19 +184,23 @@ fn for_each_frame_mut<T: Send>(
     v: usize,
     fill: impl Fn(usize, &mut [T]) + Sync,
 ) {
-    let n_frames = (indptr.len() - 1) / v;
-    let mut blocks = Vec::with_capacity(n_frames);
-    let mut rest = data;
-    for k in 0..n_frames {
-        let len = indptr[(k + 1) * v] - indptr[k * v];
-        let (block, tail) = rest.split_at_mut(len);
-        blocks.push(block);
-        rest = tail;
-    }
-    blocks
+    frame_blocks(data, indptr, v)
         .into_par_iter()
         .enumerate()
         .for_each(|(k, block)| fill(k, block));
+}
+
+/// `data` (one entry per stored entry) split into the entries of each frame's rows.
+fn frame_blocks<'a, T>(mut data: &'a mut [T], indptr: &[usize], v: usize) -> Vec<&'a mut [T]> {
+    let n_frames = (indptr.len() - 1) / v;
+    let mut blocks = Vec::with_capacity(n_frames);
+    for k in 0..n_frames {
+        let len = indptr[(k + 1) * v] - indptr[k * v];
+        let (block, tail) = data.split_at_mut(len);
+        blocks.push(block);
+        data = tail;
+    }
+    blocks
 }
 
 /// Refuses non-finite values: with valid input they arise only when `beta`
@@ -209,7 +213,18 @@ fn check_finite(
     n_vertices: usize,
     beta: f64,
 ) -> Result<()> {
-    let Some(p) = values.par_iter().position_first(|x| !x.is_finite()) else {
+    // A plain scan per chunk: rayon's `position_first` costs ~10x more per
+    // element, and this check runs on every array of the operator.
+    const CHUNK: usize = 1 << 14;
+    let first_bad = |(c, chunk): (usize, &[f64])| {
+        let i = chunk.iter().position(|x| !x.is_finite())?;
+        Some(c * CHUNK + i)
+    };
+    let Some(p) = values
+        .par_chunks(CHUNK)
+        .enumerate()
+        .find_map_first(first_bad)
+    else {
         return Ok(());
     };
     // `values` is either per unknown (the mass) or per stored entry.
@@ -293,10 +308,9 @@ impl Laplacian {
                 *r = inverse(m.sqrt());
                 *i = inverse(m);
             });
-        // s_r * s_c is commutative, so L stays exactly symmetric.
-        let symmetric = scaled(&pattern, &stiffness, |r, c| inv_root[r] * inv_root[c])?;
-        let unsymmetric = scaled(&pattern, &stiffness, |r, _| inv_mass[r])?;
         let n_vertices = seq.n_vertices();
+        let (symmetric, unsymmetric) =
+            scaled(&pattern, &stiffness, n_vertices, &inv_root, &inv_mass)?;
         for (name, values) in [
             ("the mass", measures.mass()),
             ("W", &stiffness[..]),
@@ -455,27 +469,34 @@ fn stiffness_values(
     Ok(values)
 }
 
-/// `W[r][c] * factor(r, c)` on the pattern.
+/// `L = W[r][c] * (s[r] * s[c])` and `Delta_u = W[r][c] * inv_mass[r]` on the
+/// pattern, in one pass frame by frame (`s = 1/sqrt(m)`; `s[r] * s[c]` is
+/// commutative, so `L` stays exactly symmetric).
 fn scaled(
     pattern: &SparsityPattern,
     stiffness: &[f64],
-    factor: impl Fn(usize, usize) -> f64 + Sync,
-) -> Result<Vec<f64>> {
+    n_vertices: usize,
+    inv_root: &[f64],
+    inv_mass: &[f64],
+) -> Result<(Vec<f64>, Vec<f64>)> {
     let (indptr, indices) = (pattern.indptr(), pattern.indices());
-    let mut out = try_vec(stiffness.len(), 0.0)?;
-    out.par_chunks_mut(4096)
-        .enumerate()
-        .for_each(|(chunk, block)| {
-            let first = chunk * 4096;
-            // Row of the first entry, then advance along the rows.
-            let mut r = indptr.partition_point(|&p| p <= first) - 1;
-            for (offset, o) in block.iter_mut().enumerate() {
-                let p = first + offset;
-                while indptr[r + 1] <= p {
-                    r += 1;
-                }
-                *o = stiffness[p] * factor(r, indices[p] as usize);
+    let (mut symmetric, mut unsymmetric) = (
+        try_vec(stiffness.len(), 0.0)?,
+        try_vec(stiffness.len(), 0.0)?,
+    );
+    let blocks = frame_blocks(&mut symmetric, indptr, n_vertices)
+        .into_par_iter()
+        .zip(frame_blocks(&mut unsymmetric, indptr, n_vertices));
+    blocks.enumerate().for_each(|(k, (l, u))| {
+        let rows = k * n_vertices..(k + 1) * n_vertices;
+        let base = indptr[rows.start];
+        for r in rows {
+            for p in indptr[r]..indptr[r + 1] {
+                let w = stiffness[p];
+                l[p - base] = w * (inv_root[r] * inv_root[indices[p] as usize]);
+                u[p - base] = w * inv_mass[r];
             }
-        });
-    Ok(out)
+        }
+    });
+    Ok((symmetric, unsymmetric))
 }

@@ -226,17 +226,46 @@ impl NotConverged {
 pub trait Integrand<const N: usize> {
     /// The `N` integrand values at `x`.
     fn value(&self, x: f64) -> [f64; N];
-    /// Values and envelopes at `x` (called at the 8 top-level nodes only).
+    /// Values and envelopes at `x`.
     fn sample(&self, x: f64) -> Sample<N>;
-    /// [`value`](Self::value) at `M` points (override to evaluate them side by side).
-    fn values<const M: usize>(&self, xs: &[f64; M]) -> [[f64; N]; M] {
-        xs.map(|x| self.value(x))
+    /// `sum_q w_q f(x_q)` over `M` points, summed in point order (override to
+    /// evaluate the points side by side).
+    fn weighted_sum<const M: usize>(&self, xs: &[f64; M], ws: &[f64; M]) -> [f64; N] {
+        let mut sum = [0.0; N];
+        for (&x, &w) in xs.iter().zip(ws) {
+            let v = self.value(x);
+            for c in 0..N {
+                sum[c] += w * v[c];
+            }
+        }
+        sum
     }
-    /// [`sample`](Self::sample) at `M` points.
-    fn samples<const M: usize>(&self, xs: &[f64; M]) -> [Sample<N>; M] {
-        xs.map(|x| self.sample(x))
+    /// `sum_q w_q envelope(x_q)` over `M` points, in point order (called at
+    /// the 8 top-level nodes only, when [`scale_lower_bound`](Self::scale_lower_bound)
+    /// does not settle the test).
+    fn envelope_sum<const M: usize>(&self, xs: &[f64; M], ws: &[f64; M]) -> [f64; N] {
+        let mut sum = [0.0; N];
+        for (&x, &w) in xs.iter().zip(ws) {
+            let e = self.sample(x).envelope;
+            for c in 0..N {
+                sum[c] += w * e[c];
+            }
+        }
+        sum
+    }
+    /// A lower bound of the scale `S` of each component on a piece of width
+    /// `width` with 8-node values `q8`, from these alone (`None`: no cheap
+    /// bound). When the top-level test already passes with it, the envelopes
+    /// need not be evaluated (they cost more than the values).
+    fn scale_lower_bound(&self, _q8: &[f64; N], _width: f64) -> Option<[f64; N]> {
+        None
     }
 }
+
+/// Relative margin on a lower bound of the scale `S`: the bound is trusted only
+/// when it stays below `S` evaluated in floating point, which is within a few
+/// ulps of the exact `S`.
+const BOUND_MARGIN: f64 = 1.0 - 1e-12;
 
 /// The `M`-point rule mapped to `[a, b]`: nodes and weights.
 #[inline]
@@ -249,18 +278,11 @@ fn mapped<const M: usize>(a: f64, b: f64) -> ([f64; M], [f64; M]) {
     )
 }
 
-/// `sum_q w_q f(x_q)` of the `M`-point rule on `[a, b]`, points evaluated together.
+/// `sum_q w_q f(x_q)` of the `M`-point rule on `[a, b]`.
 #[inline]
 fn rule<const M: usize, const N: usize>(f: &impl Integrand<N>, a: f64, b: f64) -> [f64; N] {
     let (x, w) = mapped::<M>(a, b);
-    let v = f.values(&x);
-    let mut sum = [0.0; N];
-    for q in 0..M {
-        for c in 0..N {
-            sum[c] += w[q] * v[q][c];
-        }
-    }
-    sum
+    f.weighted_sum(&x, &w)
 }
 
 /// A closure returning [`Sample`]s as an [`Integrand`].
@@ -299,19 +321,22 @@ pub fn adaptive_integrand<const N: usize>(
     b: f64,
     tol: f64,
 ) -> Result<Integral<N>, NotConverged> {
-    // Top level: the envelope shares the 8 nodes of the first Q8.
     let (x8, w8) = mapped::<8>(a, b);
-    let samples = f.samples(&x8);
-    let mut q8 = [0.0; N];
-    let mut scale = [0.0; N];
-    for q in 0..8 {
-        for c in 0..N {
-            q8[c] += w8[q] * samples[q].value[c];
-            scale[c] += w8[q] * samples[q].envelope[c];
+    let q8 = f.weighted_sum(&x8, &w8);
+    let q4 = rule::<4, N>(f, a, b);
+    let passes = |c: usize, scale: f64| (q8[c] - q4[c]).abs() <= tol * scale;
+    if let Some(low) = f.scale_lower_bound(&q8, b - a) {
+        // Every component passes with a scale below the true one: it passes
+        // with the true scale too, and the result is this Q8.
+        if (0..N).all(|c| passes(c, BOUND_MARGIN * low[c])) {
+            return Ok(Integral {
+                value: q8,
+                depth: 0,
+            });
         }
     }
-    let scale = scale.map(f64::abs);
-    let q4 = rule::<4, N>(f, a, b);
+    // The envelope shares the 8 nodes of the first Q8.
+    let scale = f.envelope_sum(&x8, &w8).map(f64::abs);
     let mut state = Adaptive {
         f,
         // tol * (y-x)/(b-a) * S = (y-x) * bound_per_width
