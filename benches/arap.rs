@@ -167,6 +167,7 @@ fn session(lap: &Laplacian, k0: usize, len: usize, iterations: usize, whole: boo
     s.set_key_frames(vec![KeyFrame::Handles {
         frame: key,
         handles,
+        method: Default::default(),
     }])
     .expect("key frame");
     s

@@ -64,6 +64,16 @@
 #define MESHSEQ_ORDERING_AMD 2
 
 /**
+ * Static ARAP (Sorkine–Alexa 2007), the default.
+ */
+#define MESHSEQ_KEY_FRAME_ARAP 0
+
+/**
+ * SR-ARAP (Levi–Gotsman 2015): ARAP plus a rotation-smoothness term of weight `sr_alpha`.
+ */
+#define MESHSEQ_KEY_FRAME_SR_ARAP 1
+
+/**
  * Spatial weights from the circumcentric dual: cot/2 integrated over time (default).
  */
 #define MESHSEQ_SPATIAL_DUAL_COTANGENT 0
@@ -187,6 +197,25 @@ typedef struct meshseq_arap_options {
      */
     uint32_t time_mode;
 } meshseq_arap_options;
+
+/**
+ * How a handle key frame is edited. Initialise with meshseq_key_frame_options_default().
+ */
+typedef struct meshseq_key_frame_options {
+    /**
+     * `sizeof(meshseq_key_frame_options)`, set by meshseq_key_frame_options_default().
+     */
+    size_t struct_size;
+    /**
+     * MESHSEQ_KEY_FRAME_ARAP (default) or MESHSEQ_KEY_FRAME_SR_ARAP.
+     */
+    uint32_t method;
+    /**
+     * SR-ARAP only: weight of the rotation-smoothness term, relative to the frame's surface area;
+     * finite and >= 0 (default 0.02, as CGAL's SRE_ARAP; 0 gives ARAP).
+     */
+    double sr_alpha;
+} meshseq_key_frame_options;
 
 /**
  * Passed to the progress callback after every iteration.
@@ -698,6 +727,21 @@ meshseq_status meshseq_arap_add_key_frame_handles(struct meshseq_arap *session,
                                                   size_t n_handles);
 
 /**
+ * As meshseq_arap_add_key_frame_handles(), with the static edit chosen by
+ * `opts`: ARAP or SR-ARAP (the space-time stage is the same).
+ *
+ * @param opts Key-frame options, or NULL for the defaults (ARAP).
+ * @return As meshseq_arap_add_key_frame_handles(); MESHSEQ_ERR_INVALID_ARGUMENT also for a bad
+ *         `opts` (struct_size, method, or a negative or non-finite sr_alpha; named).
+ */
+meshseq_status meshseq_arap_add_key_frame_handles_ex(struct meshseq_arap *session,
+                                                     size_t frame,
+                                                     const uint32_t *vertices,
+                                                     const double *targets,
+                                                     size_t n_handles,
+                                                     const struct meshseq_key_frame_options *opts);
+
+/**
  * Adds (or replaces) the key frame `frame` given as the whole edited frame
  * (from any tool); its ROI vertices are anchored.
  *
@@ -812,6 +856,27 @@ meshseq_status meshseq_arap_static_deform_f64(const struct meshseq_sequence *seq
                                               struct meshseq_arap_stats *stats);
 
 /**
+ * As meshseq_arap_static_deform_f64(), with the method chosen by `key_opts`:
+ * static ARAP or SR-ARAP.
+ *
+ * @param key_opts Key-frame options, or NULL for the defaults (ARAP).
+ * @return As meshseq_arap_static_deform_f64(); MESHSEQ_ERR_INVALID_ARGUMENT also for a bad
+ *         `key_opts` (struct_size, method, or a negative or non-finite sr_alpha; named).
+ */
+meshseq_status meshseq_arap_static_deform_ex_f64(const struct meshseq_sequence *sequence,
+                                                 size_t frame,
+                                                 const uint32_t *roi,
+                                                 size_t n_roi,
+                                                 const uint32_t *handles,
+                                                 const double *targets,
+                                                 size_t n_handles,
+                                                 const struct meshseq_arap_options *opts,
+                                                 const struct meshseq_key_frame_options *key_opts,
+                                                 double *out,
+                                                 size_t capacity,
+                                                 struct meshseq_arap_stats *stats);
+
+/**
  * Fills `opts` with the defaults. @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
  */
 meshseq_status meshseq_factor_options_default(struct meshseq_factor_options *opts);
@@ -899,6 +964,11 @@ meshseq_status meshseq_factor_held_rhs(const struct meshseq_factor *factor,
                                        const double *x_full,
                                        double *rhs_free,
                                        size_t nrhs);
+
+/**
+ * Fills `opts` with the defaults. @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_key_frame_options_default(struct meshseq_key_frame_options *opts);
 
 /**
  * Fills `opts` with the defaults (and sets `opts->struct_size`).

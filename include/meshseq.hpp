@@ -391,6 +391,14 @@ inline meshseq_arap_stats make_arap_stats() {
     return s;
 }
 
+/// Key-frame options initialised by meshseq_key_frame_options_default() (ARAP);
+/// set `method = MESHSEQ_KEY_FRAME_SR_ARAP` (and `sr_alpha`) for SR-ARAP.
+inline meshseq_key_frame_options default_key_frame_options() {
+    meshseq_key_frame_options o;
+    check(meshseq_key_frame_options_default(&o));
+    return o;
+}
+
 /// A space-time ARAP editing session (wraps meshseq_arap). One thread at a time.
 class Arap {
 public:
@@ -426,6 +434,13 @@ public:
         detail::require_size("targets", targets.size, 3 * vertices.size);
         check(meshseq_arap_add_key_frame_handles(get(), frame, vertices.data, targets.data,
                                                  vertices.size));
+    }
+    /// As above, edited by the method of `key_options` (ARAP or SR-ARAP).
+    void add_key_frame_handles(std::size_t frame, View<std::uint32_t> vertices, View<double> targets,
+                               const meshseq_key_frame_options &key_options) {
+        detail::require_size("targets", targets.size, 3 * vertices.size);
+        check(meshseq_arap_add_key_frame_handles_ex(get(), frame, vertices.data, targets.data,
+                                                    vertices.size, &key_options));
     }
     /// Key frame `frame` as a whole edited frame, #V*3 doubles.
     void add_key_frame_positions(std::size_t frame, View<double> positions) {
@@ -467,18 +482,20 @@ private:
     Owner h_;
 };
 
-/// Static ARAP on frame `frame` of `sequence` (meshseq_arap_static_deform_f64):
-/// an empty `roi` means all vertices; returns the edited frame, #V*3 doubles.
+/// Static ARAP, or SR-ARAP by `key_options`, on frame `frame` of `sequence`
+/// (meshseq_arap_static_deform_ex_f64): an empty `roi` means all vertices;
+/// returns the edited frame, #V*3 doubles.
 inline std::vector<double> static_deform(const Sequence &sequence, std::size_t frame,
                                          View<std::uint32_t> roi, View<std::uint32_t> handles,
                                          View<double> targets,
                                          const meshseq_arap_options *options = nullptr,
-                                         meshseq_arap_stats *stats = nullptr) {
+                                         meshseq_arap_stats *stats = nullptr,
+                                         const meshseq_key_frame_options *key_options = nullptr) {
     detail::require_size("targets", targets.size, 3 * handles.size);
     std::vector<double> out(3 * sequence.counts().vertices);
-    check(meshseq_arap_static_deform_f64(sequence.get(), frame, roi.size ? roi.data : nullptr,
-                                         roi.size, handles.data, targets.data, handles.size,
-                                         options, out.data(), out.size(), stats));
+    check(meshseq_arap_static_deform_ex_f64(sequence.get(), frame, roi.size ? roi.data : nullptr,
+                                            roi.size, handles.data, targets.data, handles.size,
+                                            options, key_options, out.data(), out.size(), stats));
     return out;
 }
 

@@ -40,6 +40,7 @@ fn fig3_session(seq: &Arc<MeshSequence>, options: ArapOptions, shift: f64) -> Ar
     s.set_key_frames(vec![KeyFrame::Handles {
         frame: last,
         handles,
+        method: Default::default(),
     }])
     .unwrap();
     s
@@ -176,7 +177,11 @@ fn null_edit_returns_the_rest_sequence() {
                     frame: 2,
                     positions: rest_frame,
                 },
-                KeyFrame::Handles { frame: 4, handles },
+                KeyFrame::Handles {
+                    frame: 4,
+                    handles,
+                    method: Default::default(),
+                },
             ])
             .unwrap();
             let st = s.deform(None).unwrap();
@@ -258,8 +263,12 @@ fn outside_the_region_and_window_nothing_changes() {
             )
         })
         .collect();
-    s.set_key_frames(vec![KeyFrame::Handles { frame: 4, handles }])
-        .unwrap();
+    s.set_key_frames(vec![KeyFrame::Handles {
+        frame: 4,
+        handles,
+        method: Default::default(),
+    }])
+    .unwrap();
     s.deform(None).unwrap();
     let v = seq.n_vertices();
     let mut moved_inside = 0;
@@ -307,8 +316,12 @@ fn without_temporal_anchors_the_edit_reaches_the_whole_window() {
         let KeyFrame::Handles { handles, .. } = s.key_frames()[0].clone() else {
             unreachable!()
         };
-        s.set_key_frames(vec![KeyFrame::Handles { frame: 4, handles }])
-            .unwrap();
+        s.set_key_frames(vec![KeyFrame::Handles {
+            frame: 4,
+            handles,
+            method: Default::default(),
+        }])
+        .unwrap();
         let st = s.deform(None).unwrap();
         print_stats(&format!("window [1, 6], window-end anchors {ends}"), &st);
         let key = mean_displacement(&s, 4);
@@ -483,6 +496,7 @@ fn real_data_edits_converge() {
             s.set_key_frames(vec![KeyFrame::Handles {
                 frame: 5,
                 handles: handles.clone(),
+                method: Default::default(),
             }])
             .unwrap();
             let st = s.deform(None).unwrap();

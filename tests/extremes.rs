@@ -206,6 +206,7 @@ fn arap_edit_handles(
     s.set_key_frames(vec![KeyFrame::Handles {
         frame: last,
         handles: targets.clone(),
+        method: Default::default(),
     }])?;
     match s.deform(None) {
         Ok(stats) => {

@@ -7,13 +7,16 @@
 //!       "handles": [ { "vertex": 4711, "target": [0.1, 1.2, 0.3] } ],
 //!       "moves":   [ { "vertices": [10, 11, 12], "translate": [0.0, 0.2, 0.0],
 //!                      "rotate": { "axis": [0, 0, 1], "degrees": 30, "pivot": [0, 1, 0] } } ],
-//!       "fixed":   [ 1, 2, 3 ] } ] }
+//!       "fixed":   [ 1, 2, 3 ],
+//!       "method":  "sr_arap", "sr_alpha": 0.02 } ] }
 //! ```
 //!
 //! Vertex ids are 0-based. `handles` give explicit targets; `moves` apply a
 //! rigid motion (rotation about the pivot, then translation) to the rest
 //! positions of their vertices at that frame; `fixed` vertices keep their
-//! rest positions; all of them become handles of the key frame. A key frame
+//! rest positions; all of them become handles of the key frame, edited by
+//! `"method"` `"arap"` (default) or `"sr_arap"` (weight `"sr_alpha"`,
+//! default 0.02). A key frame
 //! may instead be a whole edited frame, `{ "frame": 12, "obj": "edited.obj" }`
 //! (a path relative to the edit file). Unknown fields are errors, so typos
 //! do not pass silently.
@@ -22,7 +25,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use meshseq::MeshSequence;
-use meshseq::arap::{KeyFrame, TimeMode};
+use meshseq::arap::{DEFAULT_SR_ALPHA, KeyFrame, KeyFrameMethod, TimeMode};
 use meshseq::geometry::Vec3;
 use serde::{Deserialize, Serialize};
 
@@ -87,6 +90,39 @@ pub struct KeyFrameSpec {
     /// A whole edited frame (OBJ with the sequence's vertices), instead of handles.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub obj: Option<PathBuf>,
+    /// How the handles are applied: `"arap"` (default) or `"sr_arap"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub method: Option<MethodName>,
+    /// SR-ARAP's rotation-smoothness weight (default 0.02); only with `"sr_arap"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sr_alpha: Option<f64>,
+}
+
+/// `"arap"` or `"sr_arap"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MethodName {
+    Arap,
+    SrArap,
+}
+
+/// The library's method for a key frame's `method` and `sr_alpha` (at `at`).
+fn key_frame_method(spec: &KeyFrameSpec, at: &str) -> CliResult<KeyFrameMethod> {
+    let method = match (spec.method, spec.sr_alpha) {
+        (None | Some(MethodName::Arap), None) => KeyFrameMethod::Arap,
+        (None | Some(MethodName::Arap), Some(_)) => {
+            return Err(CliError::runtime(format!(
+                "{at}.sr_alpha: only applies with \"method\": \"sr_arap\""
+            )));
+        }
+        (Some(MethodName::SrArap), alpha) => KeyFrameMethod::SrArap {
+            alpha: alpha.unwrap_or(DEFAULT_SR_ALPHA),
+        },
+    };
+    method
+        .check()
+        .map_err(|e| CliError::runtime(format!("{at}.sr_alpha: {}", e.message())))?;
+    Ok(method)
 }
 
 /// One vertex with an explicit target.
@@ -179,15 +215,22 @@ pub fn resolve_key_frames(
                     "{at}: give either \"obj\" (a whole edited frame) or handles/moves/fixed, not both"
                 )));
             }
+            if spec.method.is_some() || spec.sr_alpha.is_some() {
+                return Err(CliError::runtime(format!(
+                    "{at}: \"method\" and \"sr_alpha\" apply to handles, not to \"obj\""
+                )));
+            }
             key_frames.push(whole_frame(spec.frame, &base_dir.join(obj), seq, &at)?);
             handles.push((spec.frame, Vec::new()));
             continue;
         }
+        let method = key_frame_method(spec, &at)?;
         let targets = handle_targets(spec, seq, &at)?;
         handles.push((spec.frame, targets.keys().copied().collect()));
         key_frames.push(KeyFrame::Handles {
             frame: spec.frame,
             handles: targets.into_iter().collect(),
+            method,
         });
     }
     Ok(ResolvedKeyFrames {

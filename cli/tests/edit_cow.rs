@@ -91,6 +91,7 @@ fn edit_elastic_cow_end_to_end() {
         .set_key_frames(vec![KeyFrame::Handles {
             frame: KEY,
             handles: handles.clone(),
+            method: Default::default(),
         }])
         .unwrap();
     let stats = session.deform(None).unwrap();

@@ -6,17 +6,61 @@
 //! interest; vertices outside it keep their positions. Handles are
 //! soft-anchored to their targets and, by default, the ROI boundary to its
 //! rest positions, with the same penalty rule as the space-time editor.
+//!
+//! [`KeyFrameMethod::SrArap`] adds the rotation-smoothness term of SR-ARAP
+//! (Levi & Gotsman 2015; see `rotation_smoothness`), which keeps thin parts
+//! from twisting and collapsing under large edits.
 
 use std::sync::Arc;
 
 use super::region::Region;
+use super::rotation_smoothness::RotationSmoothness;
 use super::solver::{Graph, Prepared, SolveInput, solve};
 use super::{
-    ArapStats, DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_RELATIVE_TOLERANCE, Progress,
+    ArapStats, DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_RELATIVE_TOLERANCE,
+    DEFAULT_SR_ALPHA, Progress,
 };
 use crate::connectivity::Connectivity;
 use crate::error::{Error, ErrorKind, Result};
 use crate::geometry::{self, Vec3};
+
+/// How a key frame given as handles is edited.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum KeyFrameMethod {
+    /// Static ARAP (Sorkine & Alexa 2007).
+    #[default]
+    Arap,
+    /// SR-ARAP (Levi & Gotsman 2015): ARAP plus `alpha A / d_a` times the
+    /// squared Frobenius distance of each rotation to its neighbours'
+    /// (`A`: surface area of the frame, `d_a`: valence). `alpha`
+    /// dimensionless, finite, `>= 0` ([`DEFAULT_SR_ALPHA`] as CGAL's
+    /// `SRE_ARAP`); 0 gives ARAP.
+    SrArap {
+        /// Weight of the rotation-smoothness term.
+        alpha: f64,
+    },
+}
+
+impl KeyFrameMethod {
+    /// SR-ARAP with [`DEFAULT_SR_ALPHA`].
+    pub fn sr_arap() -> Self {
+        KeyFrameMethod::SrArap {
+            alpha: DEFAULT_SR_ALPHA,
+        }
+    }
+
+    /// Errors ([`ErrorKind::InvalidArgument`]) for a negative or non-finite alpha.
+    pub fn check(&self) -> Result<()> {
+        match *self {
+            KeyFrameMethod::SrArap { alpha } if !(alpha.is_finite() && alpha >= 0.0) => {
+                Err(Error::invalid_argument(format!(
+                    "SR-ARAP alpha must be finite and >= 0, got {alpha}"
+                )))
+            }
+            _ => Ok(()),
+        }
+    }
+}
 
 /// Options of [`FrameEditor::new`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,6 +75,8 @@ pub struct FrameEditOptions {
     pub max_iterations: usize,
     /// Anchor ROI vertices with a neighbour outside the ROI at their rest positions.
     pub anchor_roi_boundary: bool,
+    /// ARAP (default) or SR-ARAP.
+    pub method: KeyFrameMethod,
 }
 
 impl Default for FrameEditOptions {
@@ -40,6 +86,7 @@ impl Default for FrameEditOptions {
             tolerance: None,
             max_iterations: DEFAULT_MAX_ITERATIONS,
             anchor_roi_boundary: true,
+            method: KeyFrameMethod::Arap,
         }
     }
 }
@@ -74,6 +121,8 @@ pub struct FrameEditor {
     /// `h`, `None` for a boundary vertex anchored at rest.
     anchor_source: Vec<Option<usize>>,
     prepared: Prepared,
+    /// The SR-ARAP term, `None` for ARAP.
+    smoothness: Option<RotationSmoothness>,
     tolerance: f64,
     max_iterations: usize,
 }
@@ -83,7 +132,7 @@ impl FrameEditor {
     /// region of interest `roi` (`None`: all vertices), `handles` (distinct
     /// ROI vertices).
     ///
-    /// Errors: an invalid ROI or handle ([`ErrorKind::InvalidArgument`]); a
+    /// Errors: an invalid ROI, handle or SR-ARAP alpha ([`ErrorKind::InvalidArgument`]); a
     /// part of the ROI that neither a handle nor the boundary anchors
     /// ([`ErrorKind::Unanchored`]); factorisation failures.
     pub fn new(
@@ -99,6 +148,7 @@ impl FrameEditor {
                 format!("frame has {} points, V = {}", rest.len(), conn.n_vertices()),
             ));
         }
+        options.method.check()?;
         let region = Region::new(conn, roi)?;
         let is_handle = handle_flags(&region, handles)?;
         let weights = cotangent_weights(conn, rest);
@@ -138,12 +188,19 @@ impl FrameEditor {
             DEFAULT_RELATIVE_TOLERANCE * geometry::norm(geometry::sub(hi, lo))
         });
         check_tolerance(tolerance)?;
+        let smoothness = match options.method {
+            KeyFrameMethod::Arap => None,
+            KeyFrameMethod::SrArap { alpha } => {
+                Some(RotationSmoothness::new(conn, &region, rest, alpha))
+            }
+        };
         Ok(FrameEditor {
             rest: rest.to_vec(),
             region,
             handles: handles.to_vec(),
             anchor_source,
             prepared,
+            smoothness,
             tolerance,
             max_iterations: options.max_iterations,
         })
@@ -206,6 +263,7 @@ impl FrameEditor {
             spatial: 0..3,
             tolerance: self.tolerance,
             max_iterations: self.max_iterations,
+            rotation_smoothness: self.smoothness.as_ref(),
         };
         let (x, mut stats) = solve(&self.prepared, &input, progress)?;
         stats.kappa = self.prepared.kappa();

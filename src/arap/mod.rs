@@ -5,8 +5,8 @@
 //!
 //! * [`rotation`]: the best rotation of a 3x3 / 4x4 covariance (local step).
 //! * [`keyframe`]: static ARAP on one frame (Sorkine–Alexa 2007) with the
-//!   clamped cotangent weights of that frame — how key frames given as
-//!   handles are edited.
+//!   clamped cotangent weights of that frame, or SR-ARAP (Levi–Gotsman 2015)
+//!   — how key frames given as handles are edited.
 //! * [`session`]: space-time ARAP over a window of frames with the clamped
 //!   weights of the space-time operator, points `X = (sqrt(beta) t, p)` in R^4.
 //!
@@ -21,11 +21,12 @@
 pub mod keyframe;
 mod region;
 pub mod rotation;
+mod rotation_smoothness;
 pub mod session;
 mod solver;
 mod weights;
 
-pub use keyframe::{FrameEditOptions, FrameEditor, cotangent_weights};
+pub use keyframe::{FrameEditOptions, FrameEditor, KeyFrameMethod, cotangent_weights};
 pub use session::{ArapOptions, ArapSession, KeyFrame, TimeMode};
 pub use weights::ArapWeights;
 
@@ -36,6 +37,10 @@ pub const DEFAULT_KAPPA_SCALE: f64 = 1e5;
 /// Default tolerance, relative to the rest bounding-box diagonal: iterations
 /// stop when no spatial coordinate changed by more than this (SPEC §6).
 pub const DEFAULT_RELATIVE_TOLERANCE: f64 = 1e-3;
+
+/// Default weight `alpha` of SR-ARAP's rotation-smoothness term (relative
+/// to the frame's surface area), CGAL's `SRE_ARAP` default.
+pub const DEFAULT_SR_ALPHA: f64 = 0.02;
 
 /// Default iteration limit. SPEC §6 leaves it open; the paper's Table 1
 /// reports 10–157 iterations to its (absolute) 1e-3 stopping rule, most
@@ -48,10 +53,12 @@ pub const DEFAULT_MAX_ITERATIONS: usize = 50;
 pub struct Progress {
     /// Local/global iterations done after the initial guess.
     pub iteration: usize,
-    /// ARAP energy `E` of the current points and rotations.
+    /// ARAP energy `E` of the current points and rotations (SR-ARAP: with
+    /// the rotation-smoothness term).
     pub energy: f64,
     /// Penalised objective `E + 2 kappa sum |X'_a - x_a|^2` (what the global
-    /// step minimises; never increases).
+    /// step minimises; never increases for ARAP — SR-ARAP's Jacobi local
+    /// step does not guarantee it).
     pub objective: f64,
     /// Largest change of a spatial coordinate in the last global step.
     pub max_change: f64,
@@ -65,7 +72,8 @@ pub struct ArapStats {
     pub iterations: usize,
     /// Whether the stopping rule (rather than the iteration limit) ended it.
     pub converged: bool,
-    /// ARAP energy `E` (no penalty) after each global step.
+    /// ARAP energy `E` (no penalty; SR-ARAP: with the rotation-smoothness
+    /// term) after each global step.
     pub energy: Vec<f64>,
     /// Penalised objective after each global step.
     pub objective: Vec<f64>,

@@ -10,7 +10,7 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use super::keyframe::{FrameEditOptions, FrameEditor, check_tolerance};
+use super::keyframe::{FrameEditOptions, FrameEditor, KeyFrameMethod, check_tolerance};
 use super::region::Region;
 use super::solver::{Graph, Prepared, SolveInput, solve};
 use super::weights::ArapWeights;
@@ -76,13 +76,15 @@ impl Default for ArapOptions {
 #[derive(Debug, Clone, PartialEq)]
 pub enum KeyFrame {
     /// Handle vertices `(vertex, target position)` of frame `frame`: the
-    /// frame is first edited by static ARAP ([`FrameEditor`]) with the ROI,
-    /// then anchored as a whole.
+    /// frame is first edited by static ARAP or SR-ARAP ([`FrameEditor`])
+    /// with the ROI, then anchored as a whole.
     Handles {
         /// Frame index `< K`.
         frame: usize,
         /// Distinct ROI vertices and their targets.
         handles: Vec<(u32, [f64; 3])>,
+        /// How the frame is edited (the space-time stage is the same).
+        method: KeyFrameMethod,
     },
     /// The whole edited frame (from any tool): `V` positions; those of ROI
     /// vertices are anchored, the others ignored.
@@ -345,6 +347,7 @@ impl ArapSession {
             spatial: 1..4,
             tolerance,
             max_iterations: self.options.max_iterations,
+            rotation_smoothness: None,
         };
         let (x, mut stats) = solve(&system.prepared, &input, progress)?;
         stats.kappa = system.prepared.kappa();
@@ -370,7 +373,15 @@ impl ArapSession {
         }
         let finite = |p: &[f64; 3]| p.iter().all(|c| c.is_finite());
         match kf {
-            KeyFrame::Handles { handles, .. } => {
+            KeyFrame::Handles {
+                handles, method, ..
+            } => {
+                method.check().map_err(|e| {
+                    Error::new(
+                        e.kind(),
+                        format!("key frame {}: {}", kf.frame(), e.message()),
+                    )
+                })?;
                 if let Some(&(v, p)) = handles
                     .iter()
                     .find(|(v, p)| *v as usize >= n_vertices || !finite(p))
@@ -510,17 +521,26 @@ impl ArapSession {
     /// per key frame, in key-frame order; static ARAP for handle key frames).
     fn key_frame_targets(&self, region: &Region) -> Result<Vec<Vec<Vec3>>> {
         let conn = self.seq.connectivity();
-        let options = FrameEditOptions {
+        let base = FrameEditOptions {
             kappa: None,
             tolerance: self.options.tolerance,
             max_iterations: self.options.max_iterations,
             anchor_roi_boundary: self.options.anchor_roi_boundary,
+            method: KeyFrameMethod::Arap,
         };
         self.key_frames
             .iter()
             .map(|kf| match kf {
                 KeyFrame::Frame { positions, .. } => Ok(positions.clone()),
-                KeyFrame::Handles { frame, handles } => {
+                KeyFrame::Handles {
+                    frame,
+                    handles,
+                    method,
+                } => {
+                    let options = FrameEditOptions {
+                        method: *method,
+                        ..base
+                    };
                     let vertices: Vec<u32> = handles.iter().map(|h| h.0).collect();
                     let targets: Vec<Vec3> = handles.iter().map(|h| h.1).collect();
                     let roi = self.roi.as_ref().map(|_| region.vertices.as_slice());

@@ -15,6 +15,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::rotation::{Mat, best_rotation, identity};
+use super::rotation_smoothness::RotationSmoothness;
 use super::{ArapStats, Progress};
 use crate::error::{Error, ErrorKind, Result};
 use crate::factor::{Diagonal, Factor, FactorOptions, Ordering, SystemSpec};
@@ -260,6 +261,8 @@ pub(crate) struct SolveInput<'a, const D: usize> {
     pub tolerance: f64,
     /// At most this many local/global iterations after the initial guess.
     pub max_iterations: usize,
+    /// The SR-ARAP rotation coupling over the `n` unknowns, or `None` (ARAP).
+    pub rotation_smoothness: Option<&'a RotationSmoothness>,
 }
 
 /// Runs the ARAP iteration: initial guess by one global solve with all
@@ -272,10 +275,13 @@ pub(crate) fn solve<const D: usize>(
     mut progress: Option<&mut dyn FnMut(Progress) -> bool>,
 ) -> Result<(Vec<[f64; D]>, ArapStats)> {
     let n = prep.n();
-    if input.rest.len() != n || input.targets.len() != prep.anchors.len() {
+    if input.rest.len() != n
+        || input.targets.len() != prep.anchors.len()
+        || input.rotation_smoothness.is_some_and(|sm| sm.n() != n)
+    {
         return Err(Error::new(
             ErrorKind::Internal,
-            "ARAP solve: rest points or targets do not match the prepared system",
+            "ARAP solve: rest points, targets or rotation coupling do not match the prepared system",
         ));
     }
     let mut target = vec![[0.0; D]; n];
@@ -294,7 +300,14 @@ pub(crate) fn solve<const D: usize>(
     )?;
     loop {
         let start = Instant::now();
-        let energy = local_step(prep, input.rest, &x, &mut rot, &mut warm);
+        let energy = local_step(
+            prep,
+            input.rest,
+            &x,
+            input.rotation_smoothness,
+            &mut rot,
+            &mut warm,
+        );
         stats.local_seconds += start.elapsed().as_secs_f64();
         let penalty = penalty(prep, &x, &target);
         stats.energy.push(energy);
@@ -422,14 +435,19 @@ fn residual_at<const D: usize>(
 
 /// Fits every rotation to the current points (in parallel, each from its
 /// warm start) and returns the energy `E(X', R_old)` of the rotations it
-/// replaces (the objective reached by the previous global step).
+/// replaces (the objective reached by the previous global step), plus the
+/// rotation-smoothness term of `R_old` when there is one; the fits then read
+/// their neighbours' `R_old` (Jacobi).
 fn local_step<const D: usize>(
     prep: &Prepared,
     rest: &[[f64; D]],
     x: &[[f64; D]],
+    smoothness: Option<&RotationSmoothness>,
     rot: &mut [Mat<D>],
     warm: &mut [Mat<D>],
 ) -> f64 {
+    let previous: Option<(&RotationSmoothness, Vec<Mat<D>>)> =
+        smoothness.map(|sm| (sm, rot.to_vec()));
     let energies: Vec<f64> = rot
         .par_iter_mut()
         .zip(warm.par_iter_mut())
@@ -447,6 +465,10 @@ fn local_step<const D: usize>(
                         s[c][d] += w * e[c] * ep[d];
                     }
                 }
+            }
+            if let Some((sm, old)) = &previous {
+                energy += sm.energy_at(a, old);
+                sm.add_to_covariance(a, old, &mut s);
             }
             *ra = best_rotation(&s, wa);
             energy

@@ -3,12 +3,14 @@
 use std::ffi::c_void;
 
 use super::boundary::{Handle, Opaque, OpaqueMut, call, call_on, call_on_mut, null};
+use super::key_frame::meshseq_key_frame_options;
 use super::laplacian::meshseq_laplacian;
 use super::raw;
 use super::sequence::meshseq_sequence;
 use super::status::meshseq_status;
 use crate::arap::{
-    ArapOptions, ArapSession, ArapStats, DEFAULT_MAX_ITERATIONS, KeyFrame, Progress, TimeMode,
+    ArapOptions, ArapSession, ArapStats, DEFAULT_MAX_ITERATIONS, KeyFrame, KeyFrameMethod,
+    Progress, TimeMode,
 };
 use crate::error::{Error, Result, checked_mul};
 use crate::geometry::Vec3;
@@ -346,19 +348,54 @@ pub extern "C" fn meshseq_arap_add_key_frame_handles(
     n_handles: usize,
 ) -> meshseq_status {
     call_on_mut("meshseq_arap_add_key_frame_handles", session, |s| {
-        let v = raw::slice(vertices, n_handles, "vertices")?;
-        let t = raw::slice(
-            targets,
-            checked_mul(n_handles, 3, "3*n_handles")?,
-            "targets",
-        )?;
-        let handles = v
-            .iter()
-            .zip(t.chunks_exact(3))
-            .map(|(&i, p)| (i, [p[0], p[1], p[2]]))
-            .collect();
-        s.session
-            .add_key_frame(KeyFrame::Handles { frame, handles })
+        handles_key_frame(s, frame, vertices, targets, n_handles, KeyFrameMethod::Arap)
+    })
+}
+
+/// As meshseq_arap_add_key_frame_handles(), with the static edit chosen by
+/// `opts`: ARAP or SR-ARAP (the space-time stage is the same).
+///
+/// @param opts Key-frame options, or NULL for the defaults (ARAP).
+/// @return As meshseq_arap_add_key_frame_handles(); MESHSEQ_ERR_INVALID_ARGUMENT also for a bad
+///         `opts` (struct_size, method, or a negative or non-finite sr_alpha; named).
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_add_key_frame_handles_ex(
+    session: *mut meshseq_arap,
+    frame: usize,
+    vertices: *const u32,
+    targets: *const f64,
+    n_handles: usize,
+    opts: *const meshseq_key_frame_options,
+) -> meshseq_status {
+    call_on_mut("meshseq_arap_add_key_frame_handles_ex", session, |s| {
+        let method = meshseq_key_frame_options::read(opts, "opts")?;
+        handles_key_frame(s, frame, vertices, targets, n_handles, method)
+    })
+}
+
+fn handles_key_frame(
+    s: &mut ArapState,
+    frame: usize,
+    vertices: *const u32,
+    targets: *const f64,
+    n_handles: usize,
+    method: KeyFrameMethod,
+) -> Result<()> {
+    let v = raw::slice(vertices, n_handles, "vertices")?;
+    let t = raw::slice(
+        targets,
+        checked_mul(n_handles, 3, "3*n_handles")?,
+        "targets",
+    )?;
+    let handles = v
+        .iter()
+        .zip(t.chunks_exact(3))
+        .map(|(&i, p)| (i, [p[0], p[1], p[2]]))
+        .collect();
+    s.session.add_key_frame(KeyFrame::Handles {
+        frame,
+        handles,
+        method,
     })
 }
 
@@ -594,51 +631,113 @@ pub extern "C" fn meshseq_arap_static_deform_f64(
     stats: *mut meshseq_arap_stats,
 ) -> meshseq_status {
     call_on("meshseq_arap_static_deform_f64", sequence, |seq| {
-        let o = raw::options(opts, meshseq_arap_options::default(), "opts")?.to_rust()?;
-        if frame >= seq.n_frames() {
-            return Err(Error::invalid_argument(format!(
-                "frame {frame} is out of range (K={})",
-                seq.n_frames()
-            )));
-        }
-        let struct_size = stats_size(stats)?;
-        let need = checked_mul(seq.n_vertices(), 3, "3*V")?;
-        if capacity < need {
-            return Err(Error::new(
-                crate::ErrorKind::BufferTooSmall,
-                format!("`out` holds {capacity} doubles, {need} are needed"),
-            ));
-        }
-        let roi = if roi.is_null() {
-            None
-        } else {
-            Some(raw::slice(roi, n_roi, "roi")?)
+        let edit = StaticEdit {
+            frame,
+            roi: (roi, n_roi),
+            handles: (handles, targets, n_handles),
+            opts,
+            method: KeyFrameMethod::Arap,
         };
-        let h = raw::slice(handles, n_handles, "handles")?;
-        let t = raw::slice(
-            targets,
-            checked_mul(n_handles, 3, "3*n_handles")?,
-            "targets",
-        )?;
-        let targets: Vec<Vec3> = t.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
-        let options = crate::arap::FrameEditOptions {
-            kappa: o.kappa,
-            tolerance: o.tolerance,
-            max_iterations: o.max_iterations,
-            anchor_roi_boundary: o.anchor_roi_boundary,
-        };
-        let (result, st) = super::threads::install(|| {
-            let editor = crate::arap::FrameEditor::new(
-                seq.connectivity(),
-                seq.frame(frame),
-                roi,
-                h,
-                &options,
-            )?;
-            editor.deform(&targets, None)
-        })?;
-        raw::copy_out(result.as_flattened(), out, capacity, "out")?;
-        raw::write_optional(stats, stats_out(&st, struct_size));
-        Ok(())
+        static_deform(seq, edit, out, capacity, stats)
     })
+}
+
+/// As meshseq_arap_static_deform_f64(), with the method chosen by `key_opts`:
+/// static ARAP or SR-ARAP.
+///
+/// @param key_opts Key-frame options, or NULL for the defaults (ARAP).
+/// @return As meshseq_arap_static_deform_f64(); MESHSEQ_ERR_INVALID_ARGUMENT also for a bad
+///         `key_opts` (struct_size, method, or a negative or non-finite sr_alpha; named).
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_static_deform_ex_f64(
+    sequence: *const meshseq_sequence,
+    frame: usize,
+    roi: *const u32,
+    n_roi: usize,
+    handles: *const u32,
+    targets: *const f64,
+    n_handles: usize,
+    opts: *const meshseq_arap_options,
+    key_opts: *const meshseq_key_frame_options,
+    out: *mut f64,
+    capacity: usize,
+    stats: *mut meshseq_arap_stats,
+) -> meshseq_status {
+    call_on("meshseq_arap_static_deform_ex_f64", sequence, |seq| {
+        let edit = StaticEdit {
+            frame,
+            roi: (roi, n_roi),
+            handles: (handles, targets, n_handles),
+            opts,
+            method: meshseq_key_frame_options::read(key_opts, "key_opts")?,
+        };
+        static_deform(seq, edit, out, capacity, stats)
+    })
+}
+
+/// The caller's arguments of a static edit (pointers as given).
+struct StaticEdit {
+    frame: usize,
+    roi: (*const u32, usize),
+    handles: (*const u32, *const f64, usize),
+    opts: *const meshseq_arap_options,
+    method: KeyFrameMethod,
+}
+
+fn static_deform(
+    seq: &crate::MeshSequence,
+    edit: StaticEdit,
+    out: *mut f64,
+    capacity: usize,
+    stats: *mut meshseq_arap_stats,
+) -> Result<()> {
+    let StaticEdit {
+        frame,
+        roi: (roi, n_roi),
+        handles: (handles, targets, n_handles),
+        opts,
+        method,
+    } = edit;
+    let o = raw::options(opts, meshseq_arap_options::default(), "opts")?.to_rust()?;
+    if frame >= seq.n_frames() {
+        return Err(Error::invalid_argument(format!(
+            "frame {frame} is out of range (K={})",
+            seq.n_frames()
+        )));
+    }
+    let struct_size = stats_size(stats)?;
+    let need = checked_mul(seq.n_vertices(), 3, "3*V")?;
+    if capacity < need {
+        return Err(Error::new(
+            crate::ErrorKind::BufferTooSmall,
+            format!("`out` holds {capacity} doubles, {need} are needed"),
+        ));
+    }
+    let roi = if roi.is_null() {
+        None
+    } else {
+        Some(raw::slice(roi, n_roi, "roi")?)
+    };
+    let h = raw::slice(handles, n_handles, "handles")?;
+    let t = raw::slice(
+        targets,
+        checked_mul(n_handles, 3, "3*n_handles")?,
+        "targets",
+    )?;
+    let targets: Vec<Vec3> = t.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+    let options = crate::arap::FrameEditOptions {
+        kappa: o.kappa,
+        tolerance: o.tolerance,
+        max_iterations: o.max_iterations,
+        anchor_roi_boundary: o.anchor_roi_boundary,
+        method,
+    };
+    let (result, st) = super::threads::install(|| {
+        let editor =
+            crate::arap::FrameEditor::new(seq.connectivity(), seq.frame(frame), roi, h, &options)?;
+        editor.deform(&targets, None)
+    })?;
+    raw::copy_out(result.as_flattened(), out, capacity, "out")?;
+    raw::write_optional(stats, stats_out(&st, struct_size));
+    Ok(())
 }

@@ -122,6 +122,8 @@ fn demo_edit(seq: &MeshSequence) -> EditFile {
             }],
             fixed: Vec::new(),
             obj: None,
+            method: None,
+            sr_alpha: None,
         }],
     }
 }
