@@ -5,6 +5,7 @@ use std::ffi::{CStr, c_void};
 use std::ptr;
 
 use meshseq::ffi::arap::*;
+use meshseq::ffi::key_frame::*;
 use meshseq::ffi::sequence::*;
 use meshseq::ffi::status::*;
 use meshseq::synthetic::BarShape;
@@ -375,5 +376,262 @@ fn static_frame_edit_meets_handles_and_refuses_bad_input() {
     );
     assert_eq!(s, MESHSEQ_ERR_BUFFER_TOO_SMALL);
     assert!(untouched.iter().all(|&x| x == 5.0));
+    meshseq_sequence_free(bar.seq);
+}
+
+fn key_frame_options(method: u32, sr_alpha: f64) -> meshseq_key_frame_options {
+    let mut o = std::mem::MaybeUninit::<meshseq_key_frame_options>::uninit();
+    assert_eq!(
+        meshseq_key_frame_options_default(o.as_mut_ptr()),
+        MESHSEQ_OK
+    );
+    // SAFETY: initialised by meshseq_key_frame_options_default.
+    let mut o = unsafe { o.assume_init() };
+    o.method = method;
+    o.sr_alpha = sr_alpha;
+    o
+}
+
+/// The top ring of the bar (y > 0.95) moved by (0.4, -0.2, 0) and the bottom ring kept.
+fn bend(bar: &Bar) -> (Vec<u32>, Vec<f64>) {
+    let y = |i: usize| bar.rest[3 * i + 1];
+    let handles: Vec<u32> = (0..bar.v as u32)
+        .filter(|&i| y(i as usize) > 0.95 || y(i as usize) < 0.05)
+        .collect();
+    let targets = handles
+        .iter()
+        .flat_map(|&i| {
+            let p = &bar.rest[3 * i as usize..3 * i as usize + 3];
+            let (dx, dy) = if p[1] > 0.5 { (0.4, -0.2) } else { (0.0, 0.0) };
+            [p[0] + dx, p[1] + dy, p[2]]
+        })
+        .collect();
+    (handles, targets)
+}
+
+/// Space-time result of the bend on frame 2 of the bar, window all frames,
+/// the key frame added by `add`.
+fn session_result(bar: &Bar, add: impl Fn(*mut meshseq_arap) -> meshseq_status) -> Vec<f64> {
+    let mut session = ptr::null_mut();
+    assert_eq!(
+        meshseq_arap_new(bar.seq, &options(1.0), &mut session),
+        MESHSEQ_OK
+    );
+    assert_eq!(add(session), MESHSEQ_OK, "{}", last_message());
+    assert_eq!(
+        meshseq_arap_deform(session, None, ptr::null_mut(), ptr::null_mut()),
+        MESHSEQ_OK
+    );
+    let mut out = vec![0.0; bar.k * bar.v * 3];
+    assert_eq!(
+        meshseq_arap_positions_f64(session, out.as_mut_ptr(), out.len()),
+        MESHSEQ_OK
+    );
+    meshseq_arap_free(session);
+    out
+}
+
+fn static_result(bar: &Bar, key_opts: *const meshseq_key_frame_options) -> Vec<f64> {
+    let (handles, targets) = bend(bar);
+    let mut out = vec![0.0; bar.v * 3];
+    let s = meshseq_arap_static_deform_ex_f64(
+        bar.seq,
+        2,
+        ptr::null(),
+        0,
+        handles.as_ptr(),
+        targets.as_ptr(),
+        handles.len(),
+        ptr::null(),
+        key_opts,
+        out.as_mut_ptr(),
+        out.len(),
+        ptr::null_mut(),
+    );
+    assert_eq!(s, MESHSEQ_OK, "{}", last_message());
+    out
+}
+
+#[test]
+fn sr_arap_key_frames_through_the_ex_entries() {
+    let bar = static_bar();
+    let d = key_frame_options(MESHSEQ_KEY_FRAME_ARAP, 0.02);
+    let mut fresh = d;
+    fresh.sr_alpha = 1.0;
+    assert_eq!(meshseq_key_frame_options_default(&mut fresh), MESHSEQ_OK);
+    assert_eq!(
+        fresh.struct_size,
+        std::mem::size_of::<meshseq_key_frame_options>()
+    );
+    assert_eq!(
+        (fresh.method, fresh.sr_alpha),
+        (MESHSEQ_KEY_FRAME_ARAP, 0.02)
+    );
+    assert_eq!(
+        meshseq_key_frame_options_default(ptr::null_mut()),
+        MESHSEQ_ERR_NULL_ARGUMENT
+    );
+    let (handles, targets) = bend(&bar);
+    let add_ex = |o: *const meshseq_key_frame_options| {
+        let (handles, targets) = (handles.clone(), targets.clone());
+        move |session| {
+            meshseq_arap_add_key_frame_handles_ex(
+                session,
+                2,
+                handles.as_ptr(),
+                targets.as_ptr(),
+                handles.len(),
+                o,
+            )
+        }
+    };
+    let plain = session_result(&bar, |session| {
+        meshseq_arap_add_key_frame_handles(
+            session,
+            2,
+            handles.as_ptr(),
+            targets.as_ptr(),
+            handles.len(),
+        )
+    });
+    let sr = key_frame_options(MESHSEQ_KEY_FRAME_SR_ARAP, 0.02);
+    assert!(session_result(&bar, add_ex(ptr::null())) == plain);
+    assert!(session_result(&bar, add_ex(&d)) == plain);
+    let with_sr = session_result(&bar, add_ex(&sr));
+    let diff = with_sr
+        .iter()
+        .zip(&plain)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        diff > 1e-3,
+        "SR-ARAP changed the key frame by only {diff:e}"
+    );
+
+    // The static edit: NULL and ARAP options give meshseq_arap_static_deform_f64's result.
+    let mut plain_static = vec![0.0; bar.v * 3];
+    let s = meshseq_arap_static_deform_f64(
+        bar.seq,
+        2,
+        ptr::null(),
+        0,
+        handles.as_ptr(),
+        targets.as_ptr(),
+        handles.len(),
+        ptr::null(),
+        plain_static.as_mut_ptr(),
+        plain_static.len(),
+        ptr::null_mut(),
+    );
+    assert_eq!(s, MESHSEQ_OK);
+    assert!(static_result(&bar, ptr::null()) == plain_static);
+    assert!(static_result(&bar, &d) == plain_static);
+    let sr_static = static_result(&bar, &sr);
+    assert!(sr_static != plain_static);
+    // The session's key frame is that static edit, anchored: frame 2 of the
+    // space-time result meets it to the default tolerance.
+    let key = &with_sr[2 * bar.v * 3..3 * bar.v * 3];
+    let miss = key
+        .iter()
+        .zip(&sr_static)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(miss < 1e-3, "key frame misses its SR-ARAP edit by {miss:e}");
+    meshseq_sequence_free(bar.seq);
+}
+
+#[test]
+fn bad_key_frame_options_are_named_and_change_nothing() {
+    let bar = static_bar();
+    let (handles, targets) = bend(&bar);
+    let mut session = ptr::null_mut();
+    assert_eq!(
+        meshseq_arap_new(bar.seq, &options(1.0), &mut session),
+        MESHSEQ_OK
+    );
+    let add = |session: *mut meshseq_arap, o: &meshseq_key_frame_options| {
+        meshseq_arap_add_key_frame_handles_ex(
+            session,
+            2,
+            handles.as_ptr(),
+            targets.as_ptr(),
+            handles.len(),
+            o,
+        )
+    };
+    let sr = key_frame_options(MESHSEQ_KEY_FRAME_SR_ARAP, 0.02);
+    let mut bad = Vec::new();
+    for size in [0, 4, std::mem::size_of::<meshseq_key_frame_options>() + 8] {
+        bad.push((
+            meshseq_key_frame_options {
+                struct_size: size,
+                ..sr
+            },
+            "`opts`.struct_size",
+        ));
+    }
+    bad.push((key_frame_options(7, 0.02), "`opts`.method is 7"));
+    for alpha in [-0.5, f64::NAN, f64::INFINITY] {
+        bad.push((
+            key_frame_options(MESHSEQ_KEY_FRAME_SR_ARAP, alpha),
+            "`opts`.sr_alpha",
+        ));
+    }
+    for (o, named) in &bad {
+        assert_eq!(add(session, o), MESHSEQ_ERR_INVALID_ARGUMENT);
+        assert!(last_message().contains(named), "{}", last_message());
+    }
+    // An older (smaller) struct keeps the defaults of the fields it lacks: ARAP.
+    let old = meshseq_key_frame_options {
+        struct_size: std::mem::size_of::<usize>(),
+        ..sr
+    };
+    assert_eq!(add(session, &old), MESHSEQ_OK, "{}", last_message());
+    assert_eq!(meshseq_arap_clear_key_frames(session), MESHSEQ_OK);
+    assert_eq!(add(ptr::null_mut(), &sr), MESHSEQ_ERR_NULL_ARGUMENT);
+    let s = meshseq_arap_add_key_frame_handles_ex(
+        session,
+        2,
+        ptr::null(),
+        targets.as_ptr(),
+        handles.len(),
+        &sr,
+    );
+    assert_eq!(s, MESHSEQ_ERR_NULL_ARGUMENT);
+    assert!(last_message().contains("vertices"), "{}", last_message());
+    // Nothing was added: with no key frame the result is the rest sequence.
+    assert_eq!(
+        meshseq_arap_deform(session, None, ptr::null_mut(), ptr::null_mut()),
+        MESHSEQ_OK
+    );
+    let mut out = vec![0.0; bar.k * bar.v * 3];
+    assert_eq!(
+        meshseq_arap_positions_f64(session, out.as_mut_ptr(), out.len()),
+        MESHSEQ_OK
+    );
+    assert!(out == bar.rest);
+
+    // The static edit refuses the same options, naming `key_opts`, and writes nothing.
+    let mut untouched = vec![5.0; bar.v * 3];
+    for (o, _) in &bad {
+        let s = meshseq_arap_static_deform_ex_f64(
+            bar.seq,
+            2,
+            ptr::null(),
+            0,
+            handles.as_ptr(),
+            targets.as_ptr(),
+            handles.len(),
+            ptr::null(),
+            o,
+            untouched.as_mut_ptr(),
+            untouched.len(),
+            ptr::null_mut(),
+        );
+        assert_eq!(s, MESHSEQ_ERR_INVALID_ARGUMENT);
+        assert!(last_message().contains("`key_opts`."), "{}", last_message());
+    }
+    assert!(untouched.iter().all(|&x| x == 5.0));
+    meshseq_arap_free(session);
     meshseq_sequence_free(bar.seq);
 }

@@ -389,6 +389,44 @@ mod tests {
     }
 
     #[test]
+    fn the_method_is_arap_sr_arap_or_an_error_naming_the_field() {
+        let method = |extra: &str| {
+            let text = EXAMPLE.replace(
+                "\"fixed\":   [ 1, 2, 3 ]",
+                &format!("\"fixed\": [1]{extra}"),
+            );
+            let f = parse(&text, "e.json")?;
+            key_frame_method(&f.key_frames[0], "key_frames[0]")
+        };
+        assert_eq!(method("").unwrap(), KeyFrameMethod::Arap);
+        assert_eq!(
+            method(", \"method\": \"arap\"").unwrap(),
+            KeyFrameMethod::Arap
+        );
+        assert_eq!(
+            method(", \"method\": \"sr_arap\"").unwrap(),
+            KeyFrameMethod::SrArap {
+                alpha: DEFAULT_SR_ALPHA
+            }
+        );
+        assert_eq!(
+            method(", \"method\": \"sr_arap\", \"sr_alpha\": 0.5").unwrap(),
+            KeyFrameMethod::SrArap { alpha: 0.5 }
+        );
+        let e = method(", \"method\": \"sr_arap\", \"sr_alpha\": -1")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("key_frames[0].sr_alpha: "), "{e}");
+        let e = method(", \"sr_alpha\": 0.5").unwrap_err().to_string();
+        assert!(
+            e.contains("key_frames[0].sr_alpha") && e.contains("sr_arap"),
+            "{e}"
+        );
+        let e = method(", \"method\": \"srarap\"").unwrap_err().to_string();
+        assert!(e.contains("key_frames[0].method"), "{e}");
+    }
+
+    #[test]
     fn rotation_turns_x_into_y_about_z() {
         let r = rotation_matrix(&RotateSpec {
             axis: [0.0, 0.0, 2.0],

@@ -9,7 +9,7 @@
 pub mod arap;
 mod boundary;
 pub mod factor;
-mod key_frame;
+pub mod key_frame;
 pub mod laplacian;
 mod last_error;
 mod raw;
