@@ -19,6 +19,21 @@
 //    (global, local) pairs starting from R = I, i.e. M global solves. So ours
 //    with max_iterations N (tolerance 1e-300, so it never stops early) is
 //    compared with CGAL's M = N + 1 (set_tolerance(0), so all M run).
+//
+// SR-ARAP against CGAL's SRE_ARAP, the same way. Both add, in the local step
+// of vertex i, alpha * A / d_i times the sum of the neighbours' transposed
+// rotations to the covariance (A: surface area of the rest mesh, d_i: the
+// valence); the global step is ARAP's. The one difference: CGAL's local step
+// is a sequential sweep that reads the rotations already updated in the same
+// sweep (Gauss-Seidel), ours reads the previous iteration's (Jacobi, so the
+// result does not depend on the thread count). The iterates differ, the fixed
+// point is the same, and with alpha * A far above a one-ring's ARAP term the
+// rotations spread over the mesh slowly: on elastic-cow frame 0 the two
+// differ by 3.8e-3 of the diagonal after 10 iterations, 8.9e-3 after 200,
+// 5.6e-4 after 2000 and 6.2e-5 after 3000, each being then within 1e-3 of its
+// own limit. (A sequential variant of our local step, tried once, matched
+// CGAL to 1.3e-8 at every count.) So the comparison is made at the fixed
+// point, on elastic-cow only: samba (V = 9971) needs well over 3000.
 #include "test_support_data.hpp"
 
 #include <cstdio>
@@ -95,6 +110,28 @@ double max_deviation(const std::vector<double>& a, const std::vector<double>& b)
 
 class ArapVsCgal : public ::testing::TestWithParam<std::pair<std::string, int>> {};
 
+// The clamped cotangent weights of `rest` from the reference (checked
+// against OpenMesh), and the number of negative ones before clamping.
+struct ClampedWeights {
+  meshseq_ref::CotanReference ref;
+  std::vector<double> clamped;
+  std::size_t n_negative = 0;
+};
+ClampedWeights clamped_weights(const TriangleMesh& rest) {
+  ClampedWeights w{meshseq_ref::cotan_reference_cgal(rest), {}, 0};
+  const meshseq_ref::CotanReference om = meshseq_ref::cotan_reference_openmesh(rest);
+  EXPECT_EQ(w.ref.edges, om.edges);
+  double dw = 0;
+  for (std::size_t e = 0; e < w.ref.weights.size(); ++e)
+    dw = std::max(dw, std::abs(w.ref.weights[e] - om.weights[e]));
+  EXPECT_LE(dw / meshseq_test::max_abs(w.ref.weights), 1e-12);
+  for (const double x : w.ref.weights) {
+    w.clamped.push_back(std::max(x, 0.0));
+    w.n_negative += x < 0;
+  }
+  return w;
+}
+
 }  // namespace
 
 // Same frame, ROI, handles, targets and iteration count: vertex positions
@@ -110,19 +147,10 @@ TEST_P(ArapVsCgal, StaticKeyFrameEdit) {
   ASSERT_GT(edit.handles.size(), edit.n_moved + 10u);
 
   // Clamped weights from the reference, checked against OpenMesh first.
-  const meshseq_ref::CotanReference ref = meshseq_ref::cotan_reference_cgal(rest);
-  const meshseq_ref::CotanReference om = meshseq_ref::cotan_reference_openmesh(rest);
-  ASSERT_EQ(ref.edges, om.edges);
-  double dw = 0;
-  for (std::size_t e = 0; e < ref.weights.size(); ++e)
-    dw = std::max(dw, std::abs(ref.weights[e] - om.weights[e]));
-  ASSERT_LE(dw / meshseq_test::max_abs(ref.weights), 1e-12);
-  std::vector<double> clamped(ref.weights.size());
-  std::size_t n_negative = 0;
-  for (std::size_t e = 0; e < clamped.size(); ++e) {
-    clamped[e] = std::max(ref.weights[e], 0.0);
-    n_negative += ref.weights[e] < 0;
-  }
+  const ClampedWeights w = clamped_weights(rest);
+  const meshseq_ref::CotanReference& ref = w.ref;
+  const std::vector<double>& clamped = w.clamped;
+  const std::size_t n_negative = w.n_negative;
 
   const unsigned n_iterations = 10;
   const meshseq::Sequence seq = make_sequence({&rest, &rest});
@@ -164,6 +192,71 @@ TEST_P(ArapVsCgal, StaticKeyFrameEdit) {
 INSTANTIATE_TEST_SUITE_P(Frames, ArapVsCgal,
                          ::testing::Values(std::make_pair(std::string("elastic-cow"), 0),
                                            std::make_pair(std::string("samba"), 12)),
+                         [](const ::testing::TestParamInfo<std::pair<std::string, int>>& p) {
+                           std::string s = p.param.first + "_frame" + std::to_string(p.param.second);
+                           std::replace(s.begin(), s.end(), '-', '_');
+                           return s;
+                         });
+
+class SrArapVsCgal : public ::testing::TestWithParam<std::pair<std::string, int>> {};
+
+// SR-ARAP (alpha = 0.02, CGAL's default) on the same frame, ROI, handles,
+// targets and iteration count as CGAL's SRE_ARAP, with the same weights,
+// iterated to their common fixed point: vertex positions agree within 1e-3 of
+// the bounding-box diagonal. The difference after 10 iterations is reported.
+TEST_P(SrArapVsCgal, StaticKeyFrameEdit) {
+  const std::string name = GetParam().first;
+  const int frame = GetParam().second;
+  MESHSEQ_REQUIRE_SEQUENCE(data, name);
+  const TriangleMesh rest = read_frame(data, name, frame);
+  const double diag = diagonal(rest.positions);
+  const Edit edit = limb_lift(rest);
+  ASSERT_GT(edit.n_moved, 10u);
+  const ClampedWeights w = clamped_weights(rest);
+  const meshseq::Sequence seq = make_sequence({&rest, &rest});
+  meshseq_key_frame_options sr = meshseq::default_key_frame_options();
+  sr.method = MESHSEQ_KEY_FRAME_SR_ARAP;
+  EXPECT_EQ(sr.sr_alpha, 0.02);
+
+  auto ours = [&](unsigned n, const meshseq_key_frame_options* method) {
+    meshseq_arap_options opts = meshseq::Arap::default_options();
+    opts.tolerance = 1e-300;
+    opts.max_iterations = n;
+    meshseq_arap_stats stats = meshseq::make_arap_stats();
+    std::vector<double> p =
+        meshseq::static_deform(seq, 0, {}, edit.handles, edit.targets, &opts, &stats, method);
+    EXPECT_EQ(stats.iterations, n);
+    return p;
+  };
+  auto cgal = [&](unsigned n) {
+    return meshseq_ref::cgal_sr_arap(rest, edit.handles, edit.targets, n + 1, sr.sr_alpha,
+                                     w.ref.edges, w.clamped)
+        .positions;
+  };
+  const unsigned n_iterations = 10, n_settled = 3000;
+  const std::vector<double> sr_ours = ours(n_iterations, &sr);
+  const std::vector<double> sr_cgal = cgal(n_iterations);
+  const double dev = max_deviation(sr_ours, sr_cgal) / diag;
+  const double dev_settled = max_deviation(ours(n_settled, &sr), cgal(n_settled)) / diag;
+  const std::vector<double> arap_ours = ours(n_iterations, nullptr);
+  const double sr_vs_arap = max_deviation(sr_ours, arap_ours) / diag;
+  const double cgal_sr_vs_arap =
+      max_deviation(sr_cgal, meshseq_ref::cgal_arap(rest, edit.handles, edit.targets,
+                                                    n_iterations + 1, &w.ref.edges, &w.clamped)
+                                 .positions) /
+      diag;
+  std::printf("[ measured ] %s frame %d SR-ARAP (alpha %.3g, V=%zu, %zu handles): max |ours - CGAL| "
+              "/ diag = %.3e after %u iterations, %.3e after %u; SR-ARAP moves the result from "
+              "ARAP's by %.3e (CGAL: %.3e); largest displacement %.3e\n",
+              name.c_str(), frame, sr.sr_alpha, rest.n_vertices(), edit.handles.size(), dev,
+              n_iterations, dev_settled, n_settled, sr_vs_arap, cgal_sr_vs_arap,
+              max_deviation(sr_ours, rest.positions) / diag);
+  EXPECT_GT(sr_vs_arap, 1e-2) << "the smoothness term must change the edit";
+  EXPECT_LE(dev_settled, 1e-3);
+}
+
+INSTANTIATE_TEST_SUITE_P(Frames, SrArapVsCgal,
+                         ::testing::Values(std::make_pair(std::string("elastic-cow"), 0)),
                          [](const ::testing::TestParamInfo<std::pair<std::string, int>>& p) {
                            std::string s = p.param.first + "_frame" + std::to_string(p.param.second);
                            std::replace(s.begin(), s.end(), '-', '_');

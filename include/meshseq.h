@@ -857,7 +857,8 @@ meshseq_status meshseq_arap_static_deform_f64(const struct meshseq_sequence *seq
 
 /**
  * As meshseq_arap_static_deform_f64(), with the method chosen by `key_opts`:
- * static ARAP or SR-ARAP.
+ * static ARAP or SR-ARAP. With SR-ARAP the reported energy includes the
+ * rotation-smoothness term, and the objective is not guaranteed to decrease.
  *
  * @param key_opts Key-frame options, or NULL for the defaults (ARAP).
  * @return As meshseq_arap_static_deform_f64(); MESHSEQ_ERR_INVALID_ARGUMENT also for a bad

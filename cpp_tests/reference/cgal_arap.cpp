@@ -1,6 +1,6 @@
 // The only translation unit with CGAL's Surface_mesh_deformation (the
-// heaviest CGAL header of the suite): static ARAP as a reference and as a
-// benchmark baseline.
+// heaviest CGAL header of the suite): static ARAP and SR-ARAP as references
+// and as a benchmark baseline.
 #include "reference.hpp"
 
 #include <CGAL/Simple_cartesian.h>
@@ -54,6 +54,19 @@ Mesh to_surface_mesh(const TriangleMesh& flat) {
   return mesh;
 }
 
+// The per-edge weights as a map from the sorted vertex pair.
+std::shared_ptr<const std::unordered_map<std::uint64_t, double>> weight_map(
+    const std::vector<std::uint32_t>* edges, const std::vector<double>* edge_weights) {
+  if (edges == nullptr || edge_weights == nullptr || edges->size() != 2 * edge_weights->size()) {
+    throw std::invalid_argument("edge_weights needs the edges, one weight per edge");
+  }
+  auto map = std::make_shared<std::unordered_map<std::uint64_t, double>>();
+  for (std::size_t e = 0; e < edge_weights->size(); ++e) {
+    (*map)[edge_key((*edges)[2 * e], (*edges)[2 * e + 1])] = (*edge_weights)[e];
+  }
+  return map;
+}
+
 template <class Deform>
 CgalArapResult run(Mesh& mesh, Deform& deform, const std::vector<std::uint32_t>& control,
                    const std::vector<double>& targets, unsigned iterations) {
@@ -94,17 +107,24 @@ CgalArapResult cgal_arap(const TriangleMesh& flat, const std::vector<std::uint32
     CGAL::Surface_mesh_deformation<Mesh, CGAL::Default, CGAL::Default, CGAL::ORIGINAL_ARAP> deform(mesh);
     return run(mesh, deform, control, targets, iterations);
   }
-  if (edges == nullptr || edges->size() != 2 * edge_weights->size()) {
-    throw std::invalid_argument("edge_weights needs the edges, one weight per edge");
-  }
-  auto map = std::make_shared<std::unordered_map<std::uint64_t, double>>();
-  for (std::size_t e = 0; e < edge_weights->size(); ++e) {
-    (*map)[edge_key((*edges)[2 * e], (*edges)[2 * e + 1])] = (*edge_weights)[e];
-  }
   using Deform = CGAL::Surface_mesh_deformation<Mesh, CGAL::Default, CGAL::Default,
                                                 CGAL::ORIGINAL_ARAP, GivenWeights>;
   Deform deform(mesh, get(CGAL::vertex_index, mesh), get(CGAL::halfedge_index, mesh),
-                get(CGAL::vertex_point, mesh), GivenWeights{map});
+                get(CGAL::vertex_point, mesh), GivenWeights{weight_map(edges, edge_weights)});
+  return run(mesh, deform, control, targets, iterations);
+}
+
+CgalArapResult cgal_sr_arap(const TriangleMesh& flat, const std::vector<std::uint32_t>& control,
+                            const std::vector<double>& targets, unsigned iterations, double alpha,
+                            const std::vector<std::uint32_t>& edges,
+                            const std::vector<double>& edge_weights) {
+  if (targets.size() != 3 * control.size()) throw std::invalid_argument("targets: 3 per control vertex");
+  Mesh mesh = to_surface_mesh(flat);
+  using Deform = CGAL::Surface_mesh_deformation<Mesh, CGAL::Default, CGAL::Default,
+                                                CGAL::SRE_ARAP, GivenWeights>;
+  Deform deform(mesh, get(CGAL::vertex_index, mesh), get(CGAL::halfedge_index, mesh),
+                get(CGAL::vertex_point, mesh), GivenWeights{weight_map(&edges, &edge_weights)});
+  deform.set_sre_arap_alpha(alpha);
   return run(mesh, deform, control, targets, iterations);
 }
 

@@ -99,4 +99,13 @@ CgalArapResult cgal_arap(const TriangleMesh& mesh, const std::vector<std::uint32
                          const std::vector<std::uint32_t>* edges = nullptr,
                          const std::vector<double>* edge_weights = nullptr);
 
+// As cgal_arap() with SRE_ARAP (SR-ARAP, rotation-smoothness weight `alpha`
+// via set_sre_arap_alpha) and the given per-edge weights. CGAL's local step
+// visits the vertices in order and reads the rotations already updated in
+// the same sweep (Gauss-Seidel).
+CgalArapResult cgal_sr_arap(const TriangleMesh& mesh, const std::vector<std::uint32_t>& control,
+                            const std::vector<double>& targets, unsigned iterations, double alpha,
+                            const std::vector<std::uint32_t>& edges,
+                            const std::vector<double>& edge_weights);
+
 }  // namespace meshseq_ref

@@ -643,7 +643,8 @@ pub extern "C" fn meshseq_arap_static_deform_f64(
 }
 
 /// As meshseq_arap_static_deform_f64(), with the method chosen by `key_opts`:
-/// static ARAP or SR-ARAP.
+/// static ARAP or SR-ARAP. With SR-ARAP the reported energy includes the
+/// rotation-smoothness term, and the objective is not guaranteed to decrease.
 ///
 /// @param key_opts Key-frame options, or NULL for the defaults (ARAP).
 /// @return As meshseq_arap_static_deform_f64(); MESHSEQ_ERR_INVALID_ARGUMENT also for a bad
