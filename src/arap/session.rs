@@ -518,7 +518,8 @@ impl ArapSession {
     }
 
     /// The edited positions of every key frame's ROI vertices (`V` points
-    /// per key frame, in key-frame order; static ARAP for handle key frames).
+    /// per key frame, in key-frame order; static ARAP or SR-ARAP for handle
+    /// key frames).
     fn key_frame_targets(&self, region: &Region) -> Result<Vec<Vec<Vec3>>> {
         let conn = self.seq.connectivity();
         let base = FrameEditOptions {
