@@ -175,7 +175,7 @@ fn reject_degeneracies(seq: &MeshSequence) -> Result<()> {
     Ok(())
 }
 
-/// `h[k][i] = hypot(sqrt(beta) (t[k+1]-t[k]), |p[k+1][i] - p[k][i]|)`, `(K-1) x V`.
+/// `h[k][i] = sqrt(beta (t[k+1]-t[k])^2 + |p[k+1][i] - p[k][i]|^2)`, `(K-1) x V`.
 fn temporal_lengths(seq: &MeshSequence, beta: f64) -> Result<Vec<f64>> {
     let (v, t) = (seq.n_vertices(), seq.times());
     let sqrt_beta = beta.sqrt();
@@ -183,9 +183,17 @@ fn temporal_lengths(seq: &MeshSequence, beta: f64) -> Result<Vec<f64>> {
     h.par_chunks_mut(v).enumerate().for_each(|(k, hk)| {
         let dt = sqrt_beta * (t[k + 1] - t[k]);
         let (p0, p1) = (seq.frame(k), seq.frame(k + 1));
+        // One square root where squares can neither overflow nor underflow;
+        // `hypot` (several times slower) for extreme beta or coordinates.
+        let plain = (1e-150..1e150).contains(&dt);
         for (i, hi) in hk.iter_mut().enumerate() {
             let d = sub(p1[i], p0[i]);
-            *hi = dt.hypot(dot(d, d).sqrt());
+            let squared = dot(d, d);
+            *hi = if plain && squared < 1e300 {
+                (dt * dt + squared).sqrt()
+            } else {
+                dt.hypot(squared.sqrt())
+            };
         }
     });
     Ok(h)
@@ -234,7 +242,8 @@ fn prism_integrals(seq: &MeshSequence, opts: &LaplacianOptions) -> Result<Vec<Pr
 fn corners(seq: &MeshSequence, k: usize, f: usize) -> ([Vec3; 3], [Vec3; 3]) {
     let t = seq.connectivity().triangles()[f];
     let (p0, p1) = (seq.frame(k), seq.frame(k + 1));
-    (t.map(|v| p0[v as usize]), t.map(|v| p1[v as usize]))
+    let [a, b, c] = t.map(|v| v as usize);
+    ([p0[a], p0[b], p0[c]], [p1[a], p1[b], p1[c]])
 }
 
 /// A triangle moving linearly, as polynomials in `lambda`. With edge `c`
@@ -264,18 +273,24 @@ fn quadratic(c: &[f64; 3], l: f64) -> f64 {
 
 impl MovingTriangle {
     fn new(q0: [Vec3; 3], q1: [Vec3; 3]) -> Self {
-        let edge = |q: &[Vec3; 3], c: usize| sub(q[(c + 2) % 3], q[(c + 1) % 3]);
-        let s = [0, 1, 2].map(|c| edge(&q0, c));
-        let d = [0, 1, 2].map(|c| sub(edge(&q1, c), s[c]));
+        // Edge c runs from corner c+1 to corner c+2 (written out: this runs
+        // once per prism and array closures here cost a tenth of the assembly).
+        let s = [sub(q0[2], q0[1]), sub(q0[0], q0[2]), sub(q0[1], q0[0])];
+        let e1 = [sub(q1[2], q1[1]), sub(q1[0], q1[2]), sub(q1[1], q1[0])];
+        let d = [sub(e1[0], s[0]), sub(e1[1], s[1]), sub(e1[2], s[2])];
         let (sd, ds) = (cross(s[1], d[2]), cross(d[1], s[2]));
-        let n1 = [0, 1, 2].map(|x| sd[x] + ds[x]);
-        let cos = [0, 1, 2].map(|c| {
-            let (a, b) = ((c + 1) % 3, (c + 2) % 3);
-            dot_poly(s[a], d[a], s[b], d[b]).map(|x| -x)
-        });
+        let minus = |c: [f64; 3]| [-c[0], -c[1], -c[2]];
         MovingTriangle {
-            normal: [cross(s[1], s[2]), n1, cross(d[1], d[2])],
-            cos,
+            normal: [
+                cross(s[1], s[2]),
+                [sd[0] + ds[0], sd[1] + ds[1], sd[2] + ds[2]],
+                cross(d[1], d[2]),
+            ],
+            cos: [
+                minus(dot_poly(s[1], d[1], s[2], d[2])),
+                minus(dot_poly(s[2], d[2], s[0], d[0])),
+                minus(dot_poly(s[0], d[0], s[1], d[1])),
+            ],
             start: s,
             delta: d,
         }
@@ -324,18 +339,20 @@ impl Integrand<4> for CotangentIntegrand<'_> {
     }
 
     /// The `M` points evaluated side by side (structure of arrays: the square
-    /// roots and divisions of independent points overlap), then summed in point order with
-    /// the same operations as [`Integrand::value`] (so both give the same bits).
+    /// roots and divisions of independent points overlap), then summed in
+    /// point order. The weight is folded into the one division per point
+    /// (`w cot/2 = cos-term * (w/2) / |n|`).
     #[inline]
     fn weighted_sum<const M: usize>(&self, ls: &[f64; M], ws: &[f64; M]) -> [f64; 4] {
         let t = self.0;
+        let half_w: [f64; M] = std::array::from_fn(|q| 0.5 * ws[q]);
         let twice_area: [f64; M] = std::array::from_fn(|q| t.twice_area(ls[q]));
-        let inv: [f64; M] = std::array::from_fn(|q| 0.5 / twice_area[q]);
+        let w_inv: [f64; M] = std::array::from_fn(|q| half_w[q] / twice_area[q]);
         let mut sum = [0.0; 4];
         for q in 0..M {
-            sum[0] += ws[q] * (0.5 * twice_area[q]);
+            sum[0] += half_w[q] * twice_area[q];
             for c in 0..3 {
-                sum[c + 1] += ws[q] * (quadratic(&t.cos[c], ls[q]) * inv[q]);
+                sum[c + 1] += quadratic(&t.cos[c], ls[q]) * w_inv[q];
             }
         }
         sum
