@@ -38,6 +38,15 @@ pub type Mat4 = Mat<4>;
 /// A few ulps: the fitted rotation is then accurate to rounding.
 const ORTHOGONALITY: f64 = 4.0 * f64::EPSILON;
 
+/// A sweep whose rotation angles all have `|tan| <= FINAL_TURN` ends the
+/// iteration: the products of column pairs it leaves are of the order of the
+/// squared angles, below [`ORTHOGONALITY`].
+const FINAL_TURN: f64 = 1e-9;
+
+/// `|zeta|` from which the rotation angle is computed by its series (see
+/// [`orthogonalise_pair`]).
+const SMALL_ANGLE_ZETA: f64 = 1e4;
+
 /// Sweeps before giving up on Jacobi and using the fallback. A cold start
 /// converges in 5–7 sweeps for N = 4 (quadratic convergence), so 30 means
 /// something pathological (NaN, overflow).
@@ -133,15 +142,19 @@ fn jacobi_rotation<const N: usize>(s: &Mat<N>, warm: &mut Mat<N>) -> Option<Mat<
     let mut sq: [f64; N] = std::array::from_fn(|j| dot(&a[j], &a[j]));
     let mut converged = false;
     for _ in 0..MAX_SWEEPS {
-        let mut rotated = false;
+        // Largest |tan| of this sweep's rotation angles (0: none needed).
+        let mut largest_turn = 0.0f64;
         for &(i, j) in pair_order::<N>() {
-            rotated |= orthogonalise_pair(&mut a, &mut v, &mut sq, i, j);
+            largest_turn = largest_turn.max(orthogonalise_pair(&mut a, &mut v, &mut sq, i, j));
         }
-        if !rotated {
+        sq = std::array::from_fn(|j| dot(&a[j], &a[j]));
+        // Jacobi converges quadratically: after a sweep of angles below
+        // FINAL_TURN what is left is below the orthogonality threshold, so
+        // the sweep that would only confirm it is skipped.
+        if largest_turn <= FINAL_TURN {
             converged = true;
             break;
         }
-        sq = std::array::from_fn(|j| dot(&a[j], &a[j]));
     }
     if !converged {
         return None;
@@ -185,8 +198,8 @@ fn pair_order<const N: usize>() -> &'static [(usize, usize)] {
 }
 
 /// One Jacobi rotation making columns `i` and `j` of `a` orthogonal (applied
-/// to `v` too; `sq` holds the squared column norms). Returns whether the pair
-/// was not orthogonal yet.
+/// to `v` too; `sq` holds the squared column norms). Returns `|tan|` of the
+/// rotation angle, 0 when the pair was orthogonal already.
 #[inline]
 fn orthogonalise_pair<const N: usize>(
     a: &mut [[f64; N]; N],
@@ -194,28 +207,33 @@ fn orthogonalise_pair<const N: usize>(
     sq: &mut [f64; N],
     i: usize,
     j: usize,
-) -> bool {
+) -> f64 {
     let (alpha, beta) = (sq[i], sq[j]);
     let gamma = dot(&a[i], &a[j]);
     if gamma * gamma <= ORTHOGONALITY * ORTHOGONALITY * (alpha * beta) {
-        return false;
+        return 0.0;
     }
-    // Rutishauser's stable formulas: tan of the smaller rotation angle
-    // (sqrt instead of hypot, which is several times slower; for huge zeta,
-    // where zeta^2 would overflow, t = 1/(2 zeta) to full precision).
-    let zeta = (beta - alpha) / (2.0 * gamma);
-    let t = if zeta.abs() > 1e150 {
-        0.5 / zeta
+    // Rutishauser's stable formulas: t = tan of the smaller rotation angle,
+    // c = cos. The divisions and square roots form a latency chain that
+    // dominates a warm fit, whose angles are mostly tiny: for |zeta| >= 1e4,
+    // with u = 1/zeta, t = u / (1 + sqrt(1 + u^2)) = u/2 (1 - u^2/4) and
+    // c = 1 - t^2/2 to full precision (the next terms are below 1e-16
+    // relative), one division in all.
+    let (t, c) = if (beta - alpha).abs() >= SMALL_ANGLE_ZETA * (2.0 * gamma).abs() {
+        let u = 2.0 * gamma / (beta - alpha);
+        let t = 0.5 * u * (1.0 - 0.25 * u * u);
+        (t, 1.0 - 0.5 * t * t)
     } else {
-        zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt())
+        let zeta = (beta - alpha) / (2.0 * gamma);
+        let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+        (t, 1.0 / (1.0 + t * t).sqrt())
     };
-    let c = 1.0 / (1.0 + t * t).sqrt();
     let s = c * t;
     rotate(&mut a[..], i, j, c, s);
     rotate(&mut v[..], i, j, c, s);
     sq[i] = alpha - t * gamma;
     sq[j] = beta + t * gamma;
-    true
+    t.abs()
 }
 
 /// Columns `(x_i, x_j) <- (c x_i - s x_j, s x_i + c x_j)`.
