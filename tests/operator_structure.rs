@@ -536,6 +536,7 @@ fn moving_measures_match_their_definitions() {
         n_along: 5,
         radius: 0.2,
         length: 1.0,
+        ..BarShape::default()
     };
     let bar = shape.bending_sequence(4, 2.5).unwrap();
     let stretched: Vec<Vec3> = bar
