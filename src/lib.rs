@@ -40,9 +40,12 @@ pub mod sequence;
 pub mod sparse;
 /// cbindgen:ignore
 pub mod synthetic;
+/// cbindgen:ignore
+pub mod weighting;
 
 pub use duals::SpatialDual;
 pub use error::{Error, ErrorKind, Result};
 pub use operator::{Laplacian, LaplacianOptions};
 pub use quadrature::Quadrature;
 pub use sequence::{DegeneratePolicy, MeshSequence, SequenceOptions};
+pub use weighting::Weighting;

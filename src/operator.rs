@@ -2,9 +2,12 @@
 //! symmetric Laplacian `L = M^-1/2 W M^-1/2` and the unsymmetrised
 //! `Delta_u = M^-1 W`, all `VK x VK` on one shared sparsity pattern.
 //!
-//! Global index of vertex `i` of frame `k` is `k*V + i`. Row `(k, i)` stores,
-//! in increasing column order: `(k-1, i)` if `k > 0`, then `(k, j)` for `j` in
-//! `{i} ∪ neighbours(i)` sorted, then `(k+1, i)` if `k < K-1`.
+//! Global index of vertex `i` of frame `k` is `k*V + i`. With a temporal band
+//! of radius `R` ([`TemporalBand`]; `R = 1` except for
+//! [`Weighting::UniformGaussianTime`]), row `(k, i)` stores, in increasing
+//! column order: `(k-d, i)` for `d = R..1` with `k-d >= 0`, then `(k, j)` for
+//! `j` in `{i} ∪ neighbours(i)` sorted, then `(k+d, i)` for `d = 1..R` with
+//! `k+d < K`.
 
 use std::sync::Arc;
 
@@ -16,6 +19,7 @@ use crate::error::{Error, ErrorKind, Result, checked_mul, try_vec};
 use crate::quadrature::Quadrature;
 use crate::sequence::{DegeneratePolicy, MeshSequence};
 use crate::sparse::{CsrMatrix, SparsityPattern};
+use crate::weighting::{TemporalBand, UniformWeights, Weighting};
 
 /// Options of [`Laplacian::new`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,6 +32,10 @@ pub struct LaplacianOptions {
     pub quadrature: Quadrature,
     /// Degenerate triangles flagged in the sequence: fail (default) or give them zero weight.
     pub degenerate: DegeneratePolicy,
+    /// Weighting scheme (default [`Weighting::Dec`], SPEC §2–4). Under the
+    /// uniform schemes `beta`, `spatial_dual`, `quadrature` and `degenerate`
+    /// do not enter the weights or the mass (they are still validated).
+    pub weighting: Weighting,
 }
 
 impl Default for LaplacianOptions {
@@ -37,12 +45,14 @@ impl Default for LaplacianOptions {
             spatial_dual: SpatialDual::default(),
             quadrature: Quadrature::default(),
             degenerate: DegeneratePolicy::default(),
+            weighting: Weighting::default(),
         }
     }
 }
 
 impl LaplacianOptions {
-    /// Checks `beta` (finite, `> 0`) and the quadrature parameters; errors are
+    /// Checks `beta` (finite, `> 0`), the quadrature parameters and the
+    /// weighting's `sigma` and `radius`; errors are
     /// [`ErrorKind::InvalidArgument`] naming the offending value.
     pub fn validate(&self) -> Result<()> {
         if !(self.beta.is_finite() && self.beta > 0.0) {
@@ -51,7 +61,8 @@ impl LaplacianOptions {
                 self.beta
             )));
         }
-        self.quadrature.validate()
+        self.quadrature.validate()?;
+        self.weighting.validate()
     }
 }
 
@@ -119,15 +130,25 @@ impl RowTemplate {
     }
 }
 
-/// The `VK x VK` space-time pattern for `conn` and `n_frames` frames: diagonal,
-/// spatial edges in every frame and temporal edges, explicit zeros kept, so
-/// `nnz = VK + 2EK + 2V(K-1)`. It depends only on the connectivity and `K`.
-pub fn space_time_pattern(conn: &Connectivity, n_frames: usize) -> Result<Arc<SparsityPattern>> {
-    space_time_pattern_from(&RowTemplate::new(conn), n_frames)
+/// The `VK x VK` space-time pattern for `conn`, `n_frames` frames and a
+/// temporal band of requested radius `radius` (`>= 1`; 1 for the DEC and
+/// uniform weightings, see [`Weighting::radius`]): diagonal, spatial edges in
+/// every frame and temporal edges `(k, i) - (k+d, i)` for `d = 1..R`,
+/// `R = min(radius, K-1)`, explicit zeros kept, so
+/// `nnz = VK + 2EK + 2V sum_{d=1..R} (K-d)` (`VK + 2EK + 2V(K-1)` for `R = 1`).
+/// It depends only on the connectivity, `K` and `R`.
+pub fn space_time_pattern(
+    conn: &Connectivity,
+    n_frames: usize,
+    radius: usize,
+) -> Result<Arc<SparsityPattern>> {
+    let band = TemporalBand::new(n_frames, conn.n_vertices(), radius)?;
+    space_time_pattern_from(&RowTemplate::new(conn), &band)
 }
 
-fn space_time_pattern_from(t: &RowTemplate, n_frames: usize) -> Result<Arc<SparsityPattern>> {
+fn space_time_pattern_from(t: &RowTemplate, band: &TemporalBand) -> Result<Arc<SparsityPattern>> {
     let v = t.offsets.len() - 1;
+    let n_frames = band.n_frames();
     let n = checked_mul(v, n_frames, "V*K")?;
     if n > u32::MAX as usize {
         return Err(Error::new(
@@ -138,39 +159,43 @@ fn space_time_pattern_from(t: &RowTemplate, n_frames: usize) -> Result<Arc<Spars
     // The pattern, the values and their scaled copies are the operator's
     // largest arrays (nnz ~ 9VK entries each): allocated fallibly, so a
     // sequence too long for the memory left is OUT_OF_MEMORY, not an abort.
-    let indptr = row_pointers(t, n_frames)?;
+    let indptr = row_pointers(t, band)?;
     let mut indices = try_vec(indptr[n], 0u32)?;
     for_each_frame_mut(&mut indices, &indptr, v, |k, out| {
+        let (before, after) = (band.n_before(k), band.n_after(k));
         let mut p = 0;
         for i in 0..v {
             let mut push = |c: usize| {
                 out[p] = c as u32;
                 p += 1;
             };
-            if k > 0 {
-                push((k - 1) * v + i);
+            for d in (1..=before).rev() {
+                push((k - d) * v + i);
             }
             for &j in &t.columns[t.row(i)] {
                 push(k * v + j as usize);
             }
-            if k + 1 < n_frames {
-                push((k + 1) * v + i);
+            for d in 1..=after {
+                push((k + d) * v + i);
             }
         }
     });
     Ok(Arc::new(SparsityPattern::new(n, indptr, indices)?))
 }
 
-fn row_pointers(t: &RowTemplate, n_frames: usize) -> Result<Vec<usize>> {
+fn row_pointers(t: &RowTemplate, band: &TemporalBand) -> Result<Vec<usize>> {
     let v = t.offsets.len() - 1;
+    let n_frames = band.n_frames();
     let mut indptr = Vec::new();
     indptr.try_reserve_exact(v * n_frames + 1)?;
     indptr.push(0);
-    let mut total = 0;
+    let mut total = 0usize;
     for k in 0..n_frames {
-        let temporal = usize::from(k > 0) + usize::from(k + 1 < n_frames);
+        let temporal = band.n_before(k) + band.n_after(k);
         for i in 0..v {
-            total += t.offsets[i + 1] - t.offsets[i] + temporal;
+            total = total
+                .checked_add(t.offsets[i + 1] - t.offsets[i] + temporal)
+                .ok_or_else(|| Error::new(ErrorKind::SizeOverflow, "nnz overflows"))?;
             indptr.push(total);
         }
     }
@@ -226,6 +251,38 @@ fn check_finite(
     )))
 }
 
+/// Where the weights and the mass come from.
+#[derive(Debug, Clone)]
+enum Weights {
+    /// The dual-cell measures (SPEC §3).
+    Dec(DualMeasures),
+    /// A geometry-free scheme.
+    Uniform(UniformWeights),
+}
+
+impl Weights {
+    fn mass(&self) -> &[f64] {
+        match self {
+            Weights::Dec(m) => m.mass(),
+            Weights::Uniform(u) => u.mass(),
+        }
+    }
+
+    fn spatial_weights(&self) -> &[f64] {
+        match self {
+            Weights::Dec(m) => m.spatial_weights(),
+            Weights::Uniform(u) => u.spatial_weights(),
+        }
+    }
+
+    fn temporal_weights(&self) -> &[f64] {
+        match self {
+            Weights::Dec(m) => m.temporal_weights(),
+            Weights::Uniform(u) => u.temporal_weights(),
+        }
+    }
+}
+
 /// The space-time Laplacian of one sequence (SPEC §4).
 ///
 /// Shapes: `n = V*K`; [`stiffness`](Self::stiffness), [`symmetric`](Self::symmetric)
@@ -233,11 +290,14 @@ fn check_finite(
 /// [`pattern`](Self::pattern); [`mass`](Self::mass) has `n` entries. `W` is
 /// symmetric negative semi-definite (off-diagonal entries are the weights,
 /// each diagonal entry minus its row's off-diagonal sum, as libigl's `cotmatrix`).
+/// Temporal edges form a band of radius `R` ([`band`](Self::band)): `R = 1`
+/// (consecutive frames) except under [`Weighting::UniformGaussianTime`].
 #[derive(Debug, Clone)]
 pub struct Laplacian {
     sequence: Arc<MeshSequence>,
     options: LaplacianOptions,
-    measures: DualMeasures,
+    weights: Weights,
+    band: TemporalBand,
     template: RowTemplate,
     spatial_pattern: Arc<SparsityPattern>,
     stiffness: CsrMatrix,
@@ -254,36 +314,50 @@ impl Laplacian {
     /// adaptive integral that does not converge
     /// ([`ErrorKind::QuadratureNotConverged`], zero weight under `Skip`).
     /// A vertex whose every triangle is skipped has zero mass; its rows of `L`
-    /// and `Delta_u` are then zero.
+    /// and `Delta_u` are then zero. The uniform weightings compute no
+    /// geometric measure, so none of these geometric errors arises for them.
     pub fn new(seq: Arc<MeshSequence>, opts: &LaplacianOptions) -> Result<Laplacian> {
+        opts.validate()?;
         let template = RowTemplate::new(seq.connectivity());
-        let pattern = space_time_pattern_from(&template, seq.n_frames())?;
-        Self::assemble(seq, opts, template, pattern)
+        let band = TemporalBand::new(seq.n_frames(), seq.n_vertices(), opts.weighting.radius())?;
+        let pattern = space_time_pattern_from(&template, &band)?;
+        Self::assemble(seq, opts, template, band, pattern)
     }
 
     /// The operator of the same sequence with other options, reusing this
-    /// operator's pattern (it depends only on connectivity and `K`).
+    /// operator's pattern when the temporal band has the same radius (the
+    /// pattern depends only on connectivity, `K` and the band radius).
     pub fn with_options(&self, opts: &LaplacianOptions) -> Result<Laplacian> {
-        Self::assemble(
-            self.sequence.clone(),
-            opts,
-            self.template.clone(),
-            self.pattern().clone(),
-        )
+        opts.validate()?;
+        let seq = &self.sequence;
+        let band = TemporalBand::new(seq.n_frames(), seq.n_vertices(), opts.weighting.radius())?;
+        let pattern = if band == self.band {
+            self.pattern().clone()
+        } else {
+            space_time_pattern_from(&self.template, &band)?
+        };
+        Self::assemble(seq.clone(), opts, self.template.clone(), band, pattern)
     }
 
     fn assemble(
         seq: Arc<MeshSequence>,
         opts: &LaplacianOptions,
         template: RowTemplate,
+        band: TemporalBand,
         pattern: Arc<SparsityPattern>,
     ) -> Result<Laplacian> {
-        opts.validate()?;
-        let measures = DualMeasures::new(&seq, opts)?;
-        let stiffness = stiffness_values(&seq, &template, &pattern, &measures)?;
+        let weights = match opts.weighting {
+            Weighting::Dec => Weights::Dec(DualMeasures::new(&seq, opts)?),
+            uniform => Weights::Uniform(UniformWeights::new(
+                &uniform,
+                &band,
+                seq.connectivity().n_edges(),
+            )?),
+        };
+        let stiffness = stiffness_values(&seq, &template, &band, &pattern, &weights)?;
         // Scale factors 1/sqrt(m) and 1/m (0 for a vertex without mass).
         let inverse = |x: f64| if x == 0.0 { 0.0 } else { 1.0 / x };
-        let mass = measures.mass();
+        let mass = weights.mass();
         let (mut inv_root, mut inv_mass) = (try_vec(mass.len(), 0.0)?, try_vec(mass.len(), 0.0)?);
         inv_root
             .par_iter_mut()
@@ -298,7 +372,7 @@ impl Laplacian {
         let unsymmetric = scaled(&pattern, &stiffness, |r, _| inv_mass[r])?;
         let n_vertices = seq.n_vertices();
         for (name, values) in [
-            ("the mass", measures.mass()),
+            ("the mass", weights.mass()),
             ("W", &stiffness[..]),
             ("L", &symmetric[..]),
             ("Delta_u", &unsymmetric[..]),
@@ -309,7 +383,8 @@ impl Laplacian {
         Ok(Laplacian {
             sequence: seq,
             options: *opts,
-            measures,
+            weights,
+            band,
             template,
             spatial_pattern,
             stiffness: CsrMatrix::new(pattern.clone(), stiffness)?,
@@ -328,6 +403,17 @@ impl Laplacian {
         &self.options
     }
 
+    /// The weighting scheme it was built with.
+    pub fn weighting(&self) -> Weighting {
+        self.options.weighting
+    }
+
+    /// The temporal band of its pattern (effective radius `R`, layout of
+    /// [`temporal_weights`](Self::temporal_weights)).
+    pub fn band(&self) -> &TemporalBand {
+        &self.band
+    }
+
     /// `n = V*K`, the number of rows.
     pub fn n(&self) -> usize {
         self.stiffness.n()
@@ -343,9 +429,10 @@ impl Laplacian {
         &self.stiffness
     }
 
-    /// Mass `m[k*V + i]`, `n` entries (the diagonal of `M`).
+    /// Mass `m[k*V + i]`, `n` entries (the diagonal of `M`; all 1 under the
+    /// uniform weightings).
     pub fn mass(&self) -> &[f64] {
-        self.measures.mass()
+        self.weights.mass()
     }
 
     /// Symmetric Laplacian `L = M^-1/2 W M^-1/2`, `n x n`.
@@ -360,22 +447,41 @@ impl Laplacian {
 
     /// Spatial weights `w[k*E + e]`, `K x E` (edge order of the connectivity).
     pub fn spatial_weights(&self) -> &[f64] {
-        self.measures.spatial_weights()
+        self.weights.spatial_weights()
     }
 
-    /// Temporal weights `wt[k*V + i]`, `(K-1) x V`.
+    /// All temporal weights, [`band().len()`](TemporalBand::len) entries in the
+    /// band's offset-major layout: `(K-1) x V` (`wt[k*V + i]`, the edge from
+    /// frame `k` to `k+1`) when the band radius `R` is 1, as for
+    /// [`Weighting::Dec`] and [`Weighting::Uniform`]; otherwise the offset-1
+    /// block followed by the `(K-d) x V` blocks of `d = 2..R`
+    /// ([`temporal_weights_at`](Self::temporal_weights_at)).
     pub fn temporal_weights(&self) -> &[f64] {
-        self.measures.temporal_weights()
+        self.weights.temporal_weights()
     }
 
-    /// All measures of SPEC §2–3 (temporal and prism lengths, duals, weights).
-    pub fn measures(&self) -> &DualMeasures {
-        &self.measures
+    /// Temporal weights of offset `d`, `(K-d) x V`: entry `k*V + i` joins
+    /// vertex `i` of frames `k` and `k+d`.
+    ///
+    /// # Panics
+    /// If `d` is 0 or larger than the band radius `R`.
+    pub fn temporal_weights_at(&self, d: usize) -> &[f64] {
+        &self.temporal_weights()[self.band.offset_range(d)]
     }
 
-    /// What the adaptive quadrature did.
+    /// All measures of SPEC §2–3 (temporal and prism lengths, duals, weights);
+    /// `None` under the uniform weightings, which measure nothing.
+    pub fn measures(&self) -> Option<&DualMeasures> {
+        match &self.weights {
+            Weights::Dec(m) => Some(m),
+            Weights::Uniform(_) => None,
+        }
+    }
+
+    /// What the adaptive quadrature did (all zero under the uniform weightings).
     pub fn quadrature_stats(&self) -> QuadratureStats {
-        self.measures.quadrature_stats()
+        self.measures()
+            .map_or_else(QuadratureStats::default, DualMeasures::quadrature_stats)
     }
 
     /// The spatial block `L^(k)` of `L`, `V x V` (`k < K`), on a pattern shared
@@ -388,7 +494,8 @@ impl Laplacian {
         assert!(k < nf, "frame {k} out of range (K={nf})");
         let indptr = self.pattern().indptr();
         let vals = self.symmetric.values();
-        let skip_first = usize::from(k > 0);
+        // Row (k, i) starts with its temporal neighbours at earlier frames.
+        let skip_first = self.band.n_before(k);
         let mut out = Vec::with_capacity(self.spatial_pattern.nnz());
         for i in 0..v {
             let start = indptr[k * v + i] + skip_first;
@@ -397,18 +504,38 @@ impl Laplacian {
         CsrMatrix::new(self.spatial_pattern.clone(), out).expect("block fits its pattern")
     }
 
-    /// The temporal block `D^(k)` of `L` (`k < K-1`): `V` entries
-    /// `L[(k,i),(k+1,i)] = wt[k][i] / sqrt(m[k][i] m[k+1][i])`.
+    /// The temporal block `D^(k)` of `L` coupling frames `k` and `k+1`
+    /// (`k < K-1`): `V` entries `L[(k,i),(k+1,i)] = wt[k][i] / sqrt(m[k][i] m[k+1][i])`.
+    /// The same as [`temporal_block_at(k, 1)`](Self::temporal_block_at), for any band radius.
     ///
     /// # Panics
     /// If `k >= K-1`.
     pub fn temporal_block(&self, k: usize) -> Vec<f64> {
+        self.temporal_block_at(k, 1)
+    }
+
+    /// The diagonal block of `L` coupling frames `k` and `k+d`: `V` entries
+    /// `L[(k,i),(k+d,i)]` (`1 <= d <= R`, `k+d < K`).
+    ///
+    /// # Panics
+    /// If `d` is 0 or beyond the band radius `R`, or `k + d >= K`.
+    pub fn temporal_block_at(&self, k: usize, d: usize) -> Vec<f64> {
         let (v, nf) = (self.sequence.n_vertices(), self.sequence.n_frames());
-        assert!(k + 1 < nf, "interval {k} out of range (K={nf})");
+        assert!(
+            (1..=self.band.radius()).contains(&d),
+            "temporal offset {d} is outside the band 1..={}",
+            self.band.radius()
+        );
+        assert!(k + d < nf, "frames {k} and {k}+{d} out of range (K={nf})");
         let indptr = self.pattern().indptr();
-        // (k+1, i) is the last entry of row (k, i).
+        // Row (k, i): earlier temporal neighbours, the spatial row, then
+        // (k+1, i), ..., (k+R', i).
+        let before = self.band.n_before(k);
         (0..v)
-            .map(|i| self.symmetric.values()[indptr[k * v + i + 1] - 1])
+            .map(|i| {
+                let at = indptr[k * v + i] + before + self.template.row(i).len() + d - 1;
+                self.symmetric.values()[at]
+            })
             .collect()
     }
 }
@@ -418,21 +545,28 @@ impl Laplacian {
 fn stiffness_values(
     seq: &MeshSequence,
     template: &RowTemplate,
+    band: &TemporalBand,
     pattern: &SparsityPattern,
-    measures: &DualMeasures,
+    weights: &Weights,
 ) -> Result<Vec<f64>> {
-    let (v, nf) = (seq.n_vertices(), seq.n_frames());
+    let v = seq.n_vertices();
     let n_edges = seq.connectivity().n_edges();
-    let (w, wt) = (measures.spatial_weights(), measures.temporal_weights());
+    let (w, wt) = (weights.spatial_weights(), weights.temporal_weights());
+    let offsets: Vec<usize> = (1..=band.radius())
+        .map(|d| band.offset_range(d).start)
+        .collect();
+    // Weight of the edge from (k, i) to (k+d, i).
+    let temporal = |d: usize, k: usize, i: usize| wt[offsets[d - 1] + k * v + i];
     let mut values = try_vec(pattern.nnz(), 0.0)?;
     for_each_frame_mut(&mut values, pattern.indptr(), v, |k, out| {
         let wk = &w[k * n_edges..(k + 1) * n_edges];
+        let (before, after) = (band.n_before(k), band.n_after(k));
         let mut p = 0;
         for i in 0..v {
             let start = p;
             let mut diagonal_at = 0;
-            if k > 0 {
-                out[p] = wt[(k - 1) * v + i];
+            for d in (1..=before).rev() {
+                out[p] = temporal(d, k - d, i);
                 p += 1;
             }
             for &e in &template.edges[template.row(i)] {
@@ -443,8 +577,8 @@ fn stiffness_values(
                 }
                 p += 1;
             }
-            if k + 1 < nf {
-                out[p] = wt[k * v + i];
+            for d in 1..=after {
+                out[p] = temporal(d, k, i);
                 p += 1;
             }
             // The diagonal slot is still 0 here, so it does not enter the sum.

@@ -42,6 +42,7 @@ fn check_large_beta(seq: &Arc<MeshSequence>, name: &str) {
     let f = seq.n_triangles();
     let worst_h = l2
         .measures()
+        .expect("DEC operator")
         .prism_lengths()
         .iter()
         .enumerate()

@@ -155,7 +155,7 @@ fn pattern_is_reused_across_options() {
     assert_eq!(b.stiffness(), c.stiffness());
     assert_eq!(
         **a.pattern(),
-        *meshseq::operator::space_time_pattern(a.sequence().connectivity(), 4).unwrap()
+        *meshseq::operator::space_time_pattern(a.sequence().connectivity(), 4, 1).unwrap()
     );
 }
 

@@ -98,6 +98,7 @@ impl meshseq_laplacian_options {
             spatial_dual,
             quadrature,
             degenerate,
+            weighting: crate::weighting::Weighting::Dec,
         };
         opts.validate()?;
         Ok(opts)
