@@ -21,6 +21,7 @@ use crate::error::{Error, ErrorKind, Result};
 use crate::geometry::Vec3;
 use crate::operator::{Laplacian, LaplacianOptions};
 use crate::sequence::MeshSequence;
+use crate::weighting::Weighting;
 
 /// What happens to the time coordinate `sqrt(beta) t` (SPEC §6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -56,6 +57,12 @@ pub struct ArapOptions {
     pub anchor_window_ends: bool,
     /// Time coordinate handling (default [`TimeMode::Free`]).
     pub time: TimeMode,
+    /// Weights of the space-time graph (default [`Weighting::Dec`]): the
+    /// clamped DEC weights, or a uniform scheme's (whose
+    /// [`Weighting::UniformGaussianTime`] band also joins frames `d = 2..r`
+    /// apart). `beta` does not enter the uniform weights; it still scales the
+    /// time coordinate of the points `X`.
+    pub weighting: Weighting,
 }
 
 impl Default for ArapOptions {
@@ -68,6 +75,7 @@ impl Default for ArapOptions {
             anchor_roi_boundary: true,
             anchor_window_ends: true,
             time: TimeMode::Free,
+            weighting: Weighting::Dec,
         }
     }
 }
@@ -143,12 +151,15 @@ pub struct ArapSession {
 
 impl ArapSession {
     /// A session on `seq` with the weights of its space-time operator
-    /// (cotangent dual, default quadrature, `beta = options.beta`).
+    /// (cotangent dual, default quadrature, `beta = options.beta`,
+    /// `weighting = options.weighting`).
     pub fn new(seq: Arc<MeshSequence>, options: ArapOptions) -> Result<ArapSession> {
+        options.weighting.validate()?;
         let lap = Laplacian::new(
             seq,
             &LaplacianOptions {
                 beta: options.beta,
+                weighting: options.weighting,
                 ..LaplacianOptions::default()
             },
         )?;
@@ -156,13 +167,20 @@ impl ArapSession {
     }
 
     /// A session using an existing operator's (clamped) weights; its beta
-    /// must equal `options.beta`.
+    /// and weighting must equal `options.beta` and `options.weighting`.
     pub fn with_laplacian(lap: &Laplacian, options: ArapOptions) -> Result<ArapSession> {
         if lap.options().beta != options.beta {
             return Err(Error::invalid_argument(format!(
                 "the operator was built with beta = {}, the options ask for beta = {}",
                 lap.options().beta,
                 options.beta
+            )));
+        }
+        if lap.weighting() != options.weighting {
+            return Err(Error::invalid_argument(format!(
+                "the operator was built with weighting {:?}, the options ask for {:?}",
+                lap.weighting(),
+                options.weighting
             )));
         }
         ArapSession::with_weights(
@@ -172,7 +190,9 @@ impl ArapSession {
         )
     }
 
-    /// A session with given weights (they must match `seq`'s `K`, `V`, `E`).
+    /// A session with given weights (they must match `seq`'s `K`, `V`, `E`;
+    /// their temporal band may have any radius). `options.weighting` is then
+    /// only recorded: the weights are used as given.
     pub fn with_weights(
         seq: Arc<MeshSequence>,
         weights: ArapWeights,
@@ -212,12 +232,17 @@ impl ArapSession {
         &self.options
     }
 
-    /// Replaces the options; `beta` must stay the same (the weights depend
-    /// on it: build a new session for another beta).
+    /// Replaces the options; `beta` and `weighting` must stay the same (the
+    /// weights depend on them: build a new session for other values).
     pub fn set_options(&mut self, options: ArapOptions) -> Result<()> {
         if options.beta != self.options.beta {
             return Err(Error::invalid_argument(
                 "beta cannot change within a session: its weights depend on it",
+            ));
+        }
+        if options.weighting != self.options.weighting {
+            return Err(Error::invalid_argument(
+                "the weighting cannot change within a session: its weights depend on it",
             ));
         }
         check_options(&options)?;
@@ -437,14 +462,15 @@ impl ArapSession {
                     .filter(|&&(_, _, e)| w[e] > 0.0)
                     .map(|&(a, b, e)| (unknown(k, a as usize), unknown(k, b as usize), w[e])),
             );
-            if k < k1 {
-                let wt = self.weights.temporal(k);
+            // Temporal edges to frames k+1 .. k+R inside the window.
+            for d in (1..=self.weights.radius()).take_while(|d| k + d <= k1) {
+                let wt = self.weights.temporal_at(d, k);
                 edges.extend(
                     region
                         .vertices
                         .iter()
                         .enumerate()
-                        .map(|(r, &i)| (unknown(k, r), unknown(k + 1, r), wt[i as usize])),
+                        .map(|(r, &i)| (unknown(k, r), unknown(k + d, r), wt[i as usize])),
                 );
             }
         }
@@ -488,18 +514,15 @@ impl ArapSession {
                 diag[i as usize] += w;
                 diag[j as usize] += w;
             }
+            let radius = self.weights.radius();
             for &i in &region.vertices {
                 let i = i as usize;
-                let before = if k > 0 {
-                    self.weights.temporal(k - 1)[i]
-                } else {
-                    0.0
-                };
-                let after = if k + 1 < n_frames {
-                    self.weights.temporal(k)[i]
-                } else {
-                    0.0
-                };
+                let before: f64 = (1..=radius.min(k))
+                    .map(|d| self.weights.temporal_at(d, k - d)[i])
+                    .sum();
+                let after: f64 = (1..=radius.min(n_frames - 1 - k))
+                    .map(|d| self.weights.temporal_at(d, k)[i])
+                    .sum();
                 total += diag[i] + before + after;
             }
         }
@@ -609,6 +632,7 @@ fn anchors(
 }
 
 fn check_options(options: &ArapOptions) -> Result<()> {
+    options.weighting.validate()?;
     if !(options.beta.is_finite() && options.beta > 0.0) {
         return Err(Error::invalid_argument(format!(
             "beta must be finite and > 0, got {}",

@@ -5,54 +5,79 @@
 
 use crate::error::{Error, ErrorKind, Result};
 use crate::operator::Laplacian;
+use crate::weighting::TemporalBand;
 
 /// Clamped ARAP weights of a sequence with `K` frames, `V` vertices and `E`
-/// edges (in [`crate::connectivity::Connectivity::edges`] order).
+/// edges (in [`crate::connectivity::Connectivity::edges`] order), with
+/// temporal edges over a band of radius `R` ([`TemporalBand`]; `R = 1`,
+/// consecutive frames, for the DEC and uniform weightings).
 ///
 /// Shapes: `spatial` is `K x E` (frame-major: `spatial[k*E + e]`), `temporal`
-/// is `(K-1) x V` (`temporal[k*V + i]` for the edge from frame `k` to `k+1`).
+/// is the band's offset-major array: `(K-1) x V` for `R = 1`
+/// (`temporal[k*V + i]` for the edge from frame `k` to `k+1`), followed by
+/// the `(K-d) x V` edges from frame `k` to `k+d` for `d = 2..R`.
 /// Every entry is finite and `>= 0`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArapWeights {
     n_frames: usize,
     n_vertices: usize,
     n_edges: usize,
+    band: TemporalBand,
     spatial: Vec<f64>,
     temporal: Vec<f64>,
 }
 
 impl ArapWeights {
     /// The clamped weights of the space-time operator `lap` (its spatial
-    /// weights `max(w, 0)`, its temporal weights as they are).
+    /// weights `max(w, 0)`, its temporal weights over its whole band as they are).
     pub fn from_laplacian(lap: &Laplacian) -> Result<ArapWeights> {
         let seq = lap.sequence();
-        ArapWeights::new(
+        ArapWeights::with_band(
             seq.n_frames(),
             seq.n_vertices(),
             seq.connectivity().n_edges(),
+            lap.band().radius(),
             lap.spatial_weights().to_vec(),
             lap.temporal_weights().to_vec(),
         )
     }
 
-    /// Weights from any source (e.g. another spatial dual), clamped to
-    /// `>= 0`. Errors: wrong lengths ([`ErrorKind::DimensionMismatch`]), a
-    /// non-finite entry ([`ErrorKind::InvalidArgument`]).
+    /// Weights from any source (e.g. another spatial dual) with temporal
+    /// edges between consecutive frames only (`temporal` is `(K-1) x V`),
+    /// clamped to `>= 0`. Errors: wrong lengths
+    /// ([`ErrorKind::DimensionMismatch`]), a non-finite entry
+    /// ([`ErrorKind::InvalidArgument`]).
     pub fn new(
         n_frames: usize,
         n_vertices: usize,
         n_edges: usize,
+        spatial: Vec<f64>,
+        temporal: Vec<f64>,
+    ) -> Result<ArapWeights> {
+        ArapWeights::with_band(n_frames, n_vertices, n_edges, 1, spatial, temporal)
+    }
+
+    /// As [`new`](Self::new) with temporal edges over a band of requested
+    /// radius `radius >= 1` (effective `R = min(radius, K-1)`): `temporal`
+    /// holds [`TemporalBand::len`] entries, offset-major.
+    pub fn with_band(
+        n_frames: usize,
+        n_vertices: usize,
+        n_edges: usize,
+        radius: usize,
         mut spatial: Vec<f64>,
         mut temporal: Vec<f64>,
     ) -> Result<ArapWeights> {
+        let band = TemporalBand::new(n_frames, n_vertices, radius)?;
         let want_s = n_frames * n_edges;
-        let want_t = n_frames.saturating_sub(1) * n_vertices;
+        let want_t = band.len();
         if spatial.len() != want_s || temporal.len() != want_t {
             return Err(Error::new(
                 ErrorKind::DimensionMismatch,
                 format!(
                     "ARAP weights: expected {want_s} spatial (K x E) and {want_t} temporal \
-                     ((K-1) x V) entries, got {} and {}",
+                     (V * sum over d = 1..{} of (K-d)) entries, got {} and {}",
+                    band.radius(),
                     spatial.len(),
                     temporal.len()
                 ),
@@ -70,6 +95,7 @@ impl ArapWeights {
             n_frames,
             n_vertices,
             n_edges,
+            band,
             spatial,
             temporal,
         })
@@ -90,13 +116,34 @@ impl ArapWeights {
         self.n_edges
     }
 
+    /// The effective temporal band radius `R`.
+    pub fn radius(&self) -> usize {
+        self.band.radius()
+    }
+
     /// Clamped spatial weights of frame `k`, `E` entries.
     pub fn spatial(&self, k: usize) -> &[f64] {
         &self.spatial[k * self.n_edges..(k + 1) * self.n_edges]
     }
 
-    /// Temporal weights of the interval `k -> k+1`, `V` entries (`k < K-1`).
+    /// Temporal weights of the interval `k -> k+1`, `V` entries (`k < K-1`):
+    /// [`temporal_at(1, k)`](Self::temporal_at).
     pub fn temporal(&self, k: usize) -> &[f64] {
-        &self.temporal[k * self.n_vertices..(k + 1) * self.n_vertices]
+        self.temporal_at(1, k)
+    }
+
+    /// Temporal weights of the edges from frame `k` to frame `k+d`, `V`
+    /// entries (`1 <= d <= R`, `k + d < K`).
+    ///
+    /// # Panics
+    /// If `d` is outside the band or `k + d >= K`.
+    pub fn temporal_at(&self, d: usize, k: usize) -> &[f64] {
+        assert!(
+            k + d < self.n_frames,
+            "frames {k} and {k}+{d} out of range (K={})",
+            self.n_frames
+        );
+        let start = self.band.offset_range(d).start + k * self.n_vertices;
+        &self.temporal[start..start + self.n_vertices]
     }
 }

@@ -98,6 +98,7 @@ impl meshseq_arap_options {
             anchor_roi_boundary: flag("anchor_roi_boundary", self.anchor_roi_boundary)?,
             anchor_window_ends: flag("anchor_window_ends", self.anchor_window_ends)?,
             time,
+            weighting: crate::weighting::Weighting::Dec,
         })
     }
 }
