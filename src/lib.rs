@@ -18,7 +18,11 @@
 /// cbindgen:ignore
 pub mod arap;
 /// cbindgen:ignore
+pub mod comparison;
+/// cbindgen:ignore
 pub mod connectivity;
+/// cbindgen:ignore
+pub mod distortion;
 /// cbindgen:ignore
 pub mod duals;
 /// cbindgen:ignore
