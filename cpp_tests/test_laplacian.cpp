@@ -434,3 +434,38 @@ TEST(Refinement, TubeOriginalFrameConvergesToFirstOrder) {
   EXPECT_NEAR(orders[levels - 2], 1.0, 0.05);
   EXPECT_NEAR(orders[levels - 3], 1.0, 0.05);
 }
+
+// The Gaussian temporal weighting (Le Naour et al. 2013) through the wrapper:
+// the band of radius 2 is reported, its weights are exp(-d^2 / (2 sigma^2))
+// offset by offset, and L = W (mass 1) couples frames d = 1, 2 apart.
+TEST(Weighting, GaussianBandThroughTheWrapper) {
+  const TriangleMesh f0 = bending_tube(0.0), f1 = bending_tube(0.3), f2 = bending_tube(0.6),
+                     f3 = bending_tube(1.0);
+  const meshseq::Sequence seq = make_sequence({&f0, &f1, &f2, &f3}, {0.0, 1.0, 2.0, 3.0});
+  meshseq_laplacian_options o = meshseq::Laplacian::default_options();
+  EXPECT_EQ(o.weighting, MESHSEQ_WEIGHTING_DEC);
+  EXPECT_EQ(o.gaussian_sigma, 1.0);
+  EXPECT_EQ(o.gaussian_radius, 2u);
+  o.weighting = MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME;
+  o.gaussian_sigma = 0.75;
+  const meshseq::Laplacian lap(seq, o);
+  const std::size_t V = lap.vertices(), K = lap.frames();
+  ASSERT_EQ(lap.band_radius(), 2u);
+  const std::vector<double> wt = lap.temporal_weights();
+  ASSERT_EQ(wt.size(), V * ((K - 1) + (K - 2)));
+  const auto gauss = [](double d) { return std::exp(-d * d / (2 * 0.75 * 0.75)); };
+  for (std::size_t p = 0; p < wt.size(); ++p) EXPECT_EQ(wt[p], gauss(p < V * (K - 1) ? 1 : 2));
+  for (const double m : lap.mass()) EXPECT_EQ(m, 1.0);
+  for (std::size_t k = 0; k + 2 < K; ++k) {
+    for (const double x : lap.temporal_band_block(k, 2)) EXPECT_EQ(x, gauss(2));
+    for (const double x : lap.temporal_block(k)) EXPECT_EQ(x, gauss(1));
+  }
+  EXPECT_THROW(lap.temporal_band_block(0, 3), meshseq::Error);
+  o.gaussian_radius = 0;
+  EXPECT_THROW(
+      {
+        const meshseq::Laplacian bad(seq, o);
+        (void)bad;
+      },
+      meshseq::Error);
+}

@@ -99,6 +99,24 @@
 #define MESHSEQ_MATRIX_UNSYMMETRIC 2
 
 /**
+ * The DEC weights and mass of the paper: measures of the dual cells (default).
+ */
+#define MESHSEQ_WEIGHTING_DEC 0
+
+/**
+ * Yang et al. 2014: every spatial and temporal edge weight 1 (consecutive frames), mass 1.
+ * beta, the spatial dual, the quadrature and the degenerate policy do not enter it.
+ */
+#define MESHSEQ_WEIGHTING_UNIFORM 1
+
+/**
+ * Le Naour et al. 2013: spatial weights 1, mass 1, temporal weights exp(-d^2 / (2 sigma^2))
+ * between the copies of a vertex d = 1..gaussian_radius frames apart (sigma = gaussian_sigma,
+ * in frames). beta, the spatial dual, the quadrature and the degenerate policy do not enter it.
+ */
+#define MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME 2
+
+/**
  * Compressed sparse rows.
  */
 #define MESHSEQ_FORMAT_CSR 0
@@ -186,6 +204,22 @@ typedef struct meshseq_arap_options {
      * MESHSEQ_TIME_FREE (default) or MESHSEQ_TIME_FIXED.
      */
     uint32_t time_mode;
+    /**
+     * Weights of the space-time graph: MESHSEQ_WEIGHTING_DEC (default, the clamped DEC
+     * weights), MESHSEQ_WEIGHTING_UNIFORM or MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME. beta does
+     * not enter the uniform weights (it still scales the time coordinate of the points).
+     */
+    uint32_t weighting;
+    /**
+     * Width of the Gaussian temporal weights in frames, finite and > 0 (default 1); used by
+     * MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME only.
+     */
+    double gaussian_sigma;
+    /**
+     * Temporal band radius r >= 1 in frames (default 2); used by
+     * MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME only.
+     */
+    uint32_t gaussian_radius;
 } meshseq_arap_options;
 
 /**
@@ -372,6 +406,21 @@ typedef struct meshseq_laplacian_options {
      * it gets zero weight.
      */
     uint32_t degenerate_policy;
+    /**
+     * MESHSEQ_WEIGHTING_DEC (default), MESHSEQ_WEIGHTING_UNIFORM or
+     * MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME.
+     */
+    uint32_t weighting;
+    /**
+     * Width of the Gaussian temporal weights in frames, finite and > 0 (default 1); used by
+     * MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME only.
+     */
+    double gaussian_sigma;
+    /**
+     * Temporal band radius r >= 1 in frames (default 2; offsets d >= K do not exist, so the
+     * effective radius is min(r, K-1)); used by MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME only.
+     */
+    uint32_t gaussian_radius;
 } meshseq_laplacian_options;
 
 /**
@@ -617,8 +666,8 @@ meshseq_status meshseq_arap_options_default(struct meshseq_arap_options *opts);
 
 /**
  * Starts a session on a sequence; it builds its own Laplacian (cotangent
- * dual, default quadrature, `opts->beta`). ROI: all vertices; window: all
- * frames; no key frames.
+ * dual, default quadrature, `opts->beta` and `opts->weighting`). ROI: all
+ * vertices; window: all frames; no key frames.
  *
  * @param sequence The rest sequence (borrowed for the call; the session keeps what it needs).
  * @param opts     Options, or NULL for the defaults.
@@ -632,12 +681,14 @@ meshseq_status meshseq_arap_new(const struct meshseq_sequence *sequence,
 
 /**
  * Starts a session on an existing Laplacian's sequence and (clamped) weights;
- * `opts->beta` must equal the Laplacian's beta.
+ * `opts->beta` and the weighting of `opts` (weighting, gaussian_sigma, gaussian_radius) must
+ * equal the Laplacian's.
  *
  * @param laplacian The operator (borrowed for the call).
  * @param opts      Options, or NULL for the defaults (then beta must be 1).
  * @param out       Out: the session. Written only on success.
- * @return As meshseq_arap_new(); MESHSEQ_ERR_INVALID_ARGUMENT when the betas differ.
+ * @return As meshseq_arap_new(); MESHSEQ_ERR_INVALID_ARGUMENT when the betas or the
+ *         weightings differ.
  */
 meshseq_status meshseq_arap_new_with_laplacian(const struct meshseq_laplacian *laplacian,
                                                const struct meshseq_arap_options *opts,
@@ -649,7 +700,7 @@ meshseq_status meshseq_arap_new_with_laplacian(const struct meshseq_laplacian *l
 void meshseq_arap_free(struct meshseq_arap *session);
 
 /**
- * Replaces the options (beta must stay the one the session was made with).
+ * Replaces the options (beta and the weighting must stay the ones the session was made with).
  * Takes effect at the next meshseq_arap_deform().
  *
  * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (nothing changed) or MESHSEQ_ERR_NULL_ARGUMENT.
@@ -792,7 +843,7 @@ meshseq_status meshseq_arap_positions_f32(const struct meshseq_arap *session,
  * @param targets   #n_handles*3 doubles, their target positions.
  * @param n_handles Number of handles (>= 1).
  * @param opts      Options, or NULL: only kappa, tolerance, max_iterations and anchor_roi_boundary
- *                  are used (beta and time_mode do not apply to one frame).
+ *                  are used (beta, time_mode and the weighting do not apply to one frame).
  * @param out       Out: #V*3 doubles, the edited frame; `capacity` doubles.
  * @param capacity  Capacity of `out`.
  * @param stats     Out (may be NULL; struct_size set by the caller): what the run did.
@@ -939,7 +990,9 @@ void meshseq_laplacian_free(struct meshseq_laplacian *laplacian);
  * @param n_vertices Out: V.
  * @param n_frames   Out: K.
  * @param n          Out: V*K, the number of rows (= columns) of W, L and Delta_u.
- * @param nnz       Out: stored entries of each of them, VK + 2EK + 2V(K-1) (explicit zeros kept).
+ * @param nnz       Out: stored entries of each of them, VK + 2EK + 2V sum_{d=1..R} (K-d) with R
+ *                  the temporal band radius (meshseq_laplacian_band(); VK + 2EK + 2V(K-1) for
+ *                  R = 1), explicit zeros kept.
  * @param block_nnz Out: stored entries of one spatial block L^(k), V + 2E.
  * @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT or MESHSEQ_ERR_POISONED.
  */
@@ -1008,10 +1061,13 @@ meshseq_status meshseq_laplacian_spatial_weights(const struct meshseq_laplacian 
                                                  size_t capacity);
 
 /**
- * Copies the temporal edge weights wt, #(K-1)*V doubles: entry k*V+i couples
- * vertex i of frames k and k+1.
+ * Copies the temporal edge weights wt over the whole temporal band, #n_temporal doubles
+ * (meshseq_laplacian_band()), offset-major: first the (K-1)*V weights of offset 1 (entry
+ * k*V+i couples vertex i of frames k and k+1), then for d = 2..R the (K-d)*V weights coupling
+ * frames k and k+d. With R = 1 (MESHSEQ_WEIGHTING_DEC, MESHSEQ_WEIGHTING_UNIFORM) these are
+ * exactly #(K-1)*V doubles.
  *
- * @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL or MESHSEQ_ERR_NULL_ARGUMENT.
+ * @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL (nothing written) or MESHSEQ_ERR_NULL_ARGUMENT.
  */
 meshseq_status meshseq_laplacian_temporal_weights(const struct meshseq_laplacian *laplacian,
                                                   double *out,
@@ -1037,7 +1093,8 @@ meshseq_status meshseq_laplacian_spatial_block(const struct meshseq_laplacian *l
 
 /**
  * Copies the temporal block D^(k): the diagonal of L coupling frames k and
- * k+1, D[k][i] = wt[k][i] / sqrt(m[k][i] m[k+1][i]), #V doubles.
+ * k+1, D[k][i] = wt[k][i] / sqrt(m[k][i] m[k+1][i]), #V doubles. With a band radius R > 1
+ * the blocks coupling frames k and k+d are copied by meshseq_laplacian_temporal_band_block().
  *
  * @param interval k < K-1.
  * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (interval), MESHSEQ_ERR_BUFFER_TOO_SMALL or
@@ -1063,6 +1120,36 @@ meshseq_status meshseq_laplacian_apply(const struct meshseq_laplacian *laplacian
                                        const double *x,
                                        double *y,
                                        size_t nrhs);
+
+/**
+ * The temporal band of the operator: temporal edges couple vertex i of frames k and k+d for
+ * d = 1..R, k+d < K. Any out-pointer may be NULL.
+ *
+ * @param laplacian  The Laplacian (borrowed).
+ * @param radius     Out: the effective band radius R = min(r, K-1) (1 for
+ *                   MESHSEQ_WEIGHTING_DEC and MESHSEQ_WEIGHTING_UNIFORM).
+ * @param n_temporal Out: the number of temporal weights, V * sum_{d=1..R} (K-d)
+ *                   (meshseq_laplacian_temporal_weights()).
+ * @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT or MESHSEQ_ERR_POISONED.
+ */
+meshseq_status meshseq_laplacian_band(const struct meshseq_laplacian *laplacian,
+                                      size_t *radius,
+                                      size_t *n_temporal);
+
+/**
+ * Copies the diagonal block of L coupling frames k and k+d: L[(k,i),(k+d,i)], #V doubles
+ * (d = 1 gives meshseq_laplacian_temporal_block()).
+ *
+ * @param interval First frame k, with k + offset < K.
+ * @param offset   d, 1 <= d <= R (meshseq_laplacian_band()).
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (offset outside the band, or k + d >= K),
+ *         MESHSEQ_ERR_BUFFER_TOO_SMALL or MESHSEQ_ERR_NULL_ARGUMENT.
+ */
+meshseq_status meshseq_laplacian_temporal_band_block(const struct meshseq_laplacian *laplacian,
+                                                     size_t interval,
+                                                     size_t offset,
+                                                     double *out,
+                                                     size_t capacity);
 
 /**
  * Fills `opts` with the defaults (and sets `opts->struct_size`).

@@ -283,6 +283,17 @@ public:
         return d;
     }
 
+    /// The effective temporal band radius R (1 unless the weighting is
+    /// MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME).
+    std::size_t band_radius() const { return band()[0]; }
+
+    /// The block of L coupling frames k and k+d, #V doubles (1 <= d <= R, k+d < K).
+    std::vector<double> temporal_band_block(std::size_t k, std::size_t d) const {
+        std::vector<double> b(vertices());
+        check(meshseq_laplacian_temporal_band_block(get(), k, d, b.data(), b.size()));
+        return b;
+    }
+
     /// The mass m, #V*K doubles.
     std::vector<double> mass() const {
         std::vector<double> m(n());
@@ -297,9 +308,10 @@ public:
         return w;
     }
 
-    /// Temporal weights wt, #(K-1)*V doubles.
+    /// Temporal weights wt over the band, offset-major: #(K-1)*V doubles for R = 1, then
+    /// #(K-d)*V for each d = 2..R.
     std::vector<double> temporal_weights() const {
-        std::vector<double> w(n() - vertices());
+        std::vector<double> w(band()[1]);
         check(meshseq_laplacian_temporal_weights(get(), w.data(), w.size()));
         return w;
     }
@@ -316,6 +328,13 @@ public:
 
 private:
     using Owner = detail::Owner<meshseq_laplacian, meshseq_laplacian_free>;
+
+    /// {R, number of temporal weights}.
+    std::array<std::size_t, 2> band() const {
+        std::array<std::size_t, 2> b{};
+        check(meshseq_laplacian_band(get(), &b[0], &b[1]));
+        return b;
+    }
 
     /// {V, K, V*K, nnz, block nnz}.
     std::array<std::size_t, 5> dims() const {

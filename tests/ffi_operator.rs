@@ -64,6 +64,9 @@ fn meshseq_laplacian_options_zeroed() -> meshseq_laplacian_options {
         quadrature_tolerance: 0.0,
         quadrature_nodes: 0,
         degenerate_policy: 0,
+        weighting: 0,
+        gaussian_sigma: 0.0,
+        gaussian_radius: 0,
     }
 }
 

@@ -3,7 +3,7 @@
 use std::ffi::c_void;
 
 use super::boundary::{Handle, Opaque, OpaqueMut, call, call_on, call_on_mut, null};
-use super::laplacian::meshseq_laplacian;
+use super::laplacian::{MESHSEQ_WEIGHTING_DEC, meshseq_laplacian, weighting};
 use super::raw;
 use super::sequence::meshseq_sequence;
 use super::status::meshseq_status;
@@ -40,6 +40,16 @@ pub struct meshseq_arap_options {
     pub anchor_window_ends: u32,
     /// MESHSEQ_TIME_FREE (default) or MESHSEQ_TIME_FIXED.
     pub time_mode: u32,
+    /// Weights of the space-time graph: MESHSEQ_WEIGHTING_DEC (default, the clamped DEC
+    /// weights), MESHSEQ_WEIGHTING_UNIFORM or MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME. beta does
+    /// not enter the uniform weights (it still scales the time coordinate of the points).
+    pub weighting: u32,
+    /// Width of the Gaussian temporal weights in frames, finite and > 0 (default 1); used by
+    /// MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME only.
+    pub gaussian_sigma: f64,
+    /// Temporal band radius r >= 1 in frames (default 2); used by
+    /// MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME only.
+    pub gaussian_radius: u32,
 }
 
 impl Default for meshseq_arap_options {
@@ -53,6 +63,9 @@ impl Default for meshseq_arap_options {
             anchor_roi_boundary: 1,
             anchor_window_ends: 1,
             time_mode: MESHSEQ_TIME_FREE,
+            weighting: MESHSEQ_WEIGHTING_DEC,
+            gaussian_sigma: crate::weighting::DEFAULT_GAUSSIAN_SIGMA,
+            gaussian_radius: crate::weighting::DEFAULT_GAUSSIAN_RADIUS as u32,
         }
     }
 }
@@ -98,7 +111,7 @@ impl meshseq_arap_options {
             anchor_roi_boundary: flag("anchor_roi_boundary", self.anchor_roi_boundary)?,
             anchor_window_ends: flag("anchor_window_ends", self.anchor_window_ends)?,
             time,
-            weighting: crate::weighting::Weighting::Dec,
+            weighting: weighting(self.weighting, self.gaussian_sigma, self.gaussian_radius)?,
         })
     }
 }
@@ -216,8 +229,8 @@ pub extern "C" fn meshseq_arap_options_default(opts: *mut meshseq_arap_options) 
 }
 
 /// Starts a session on a sequence; it builds its own Laplacian (cotangent
-/// dual, default quadrature, `opts->beta`). ROI: all vertices; window: all
-/// frames; no key frames.
+/// dual, default quadrature, `opts->beta` and `opts->weighting`). ROI: all
+/// vertices; window: all frames; no key frames.
 ///
 /// @param sequence The rest sequence (borrowed for the call; the session keeps what it needs).
 /// @param opts     Options, or NULL for the defaults.
@@ -242,12 +255,14 @@ pub extern "C" fn meshseq_arap_new(
 }
 
 /// Starts a session on an existing Laplacian's sequence and (clamped) weights;
-/// `opts->beta` must equal the Laplacian's beta.
+/// `opts->beta` and the weighting of `opts` (weighting, gaussian_sigma, gaussian_radius) must
+/// equal the Laplacian's.
 ///
 /// @param laplacian The operator (borrowed for the call).
 /// @param opts      Options, or NULL for the defaults (then beta must be 1).
 /// @param out       Out: the session. Written only on success.
-/// @return As meshseq_arap_new(); MESHSEQ_ERR_INVALID_ARGUMENT when the betas differ.
+/// @return As meshseq_arap_new(); MESHSEQ_ERR_INVALID_ARGUMENT when the betas or the
+///         weightings differ.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_new_with_laplacian(
     laplacian: *const meshseq_laplacian,
@@ -273,7 +288,7 @@ pub extern "C" fn meshseq_arap_free(session: *mut meshseq_arap) {
     });
 }
 
-/// Replaces the options (beta must stay the one the session was made with).
+/// Replaces the options (beta and the weighting must stay the ones the session was made with).
 /// Takes effect at the next meshseq_arap_deform().
 ///
 /// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (nothing changed) or MESHSEQ_ERR_NULL_ARGUMENT.
@@ -574,7 +589,7 @@ pub extern "C" fn meshseq_arap_positions_f32(
 /// @param targets   #n_handles*3 doubles, their target positions.
 /// @param n_handles Number of handles (>= 1).
 /// @param opts      Options, or NULL: only kappa, tolerance, max_iterations and anchor_roi_boundary
-///                  are used (beta and time_mode do not apply to one frame).
+///                  are used (beta, time_mode and the weighting do not apply to one frame).
 /// @param out       Out: #V*3 doubles, the edited frame; `capacity` doubles.
 /// @param capacity  Capacity of `out`.
 /// @param stats     Out (may be NULL; struct_size set by the caller): what the run did.

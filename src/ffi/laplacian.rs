@@ -12,6 +12,7 @@ use crate::operator::{Laplacian, LaplacianOptions};
 use crate::quadrature::{DEFAULT_TOLERANCE, Quadrature};
 use crate::sequence::DegeneratePolicy;
 use crate::sparse::CsrMatrix;
+use crate::weighting::{DEFAULT_GAUSSIAN_RADIUS, DEFAULT_GAUSSIAN_SIGMA, Weighting};
 
 /// Spatial weights from the circumcentric dual: cot/2 integrated over time (default).
 pub const MESHSEQ_SPATIAL_DUAL_COTANGENT: u32 = 0;
@@ -29,6 +30,16 @@ pub const MESHSEQ_MATRIX_STIFFNESS: u32 = 0;
 pub const MESHSEQ_MATRIX_SYMMETRIC: u32 = 1;
 /// The unsymmetrised Laplacian Delta_u = M^-1 W.
 pub const MESHSEQ_MATRIX_UNSYMMETRIC: u32 = 2;
+
+/// The DEC weights and mass of the paper: measures of the dual cells (default).
+pub const MESHSEQ_WEIGHTING_DEC: u32 = 0;
+/// Yang et al. 2014: every spatial and temporal edge weight 1 (consecutive frames), mass 1.
+/// beta, the spatial dual, the quadrature and the degenerate policy do not enter it.
+pub const MESHSEQ_WEIGHTING_UNIFORM: u32 = 1;
+/// Le Naour et al. 2013: spatial weights 1, mass 1, temporal weights exp(-d^2 / (2 sigma^2))
+/// between the copies of a vertex d = 1..gaussian_radius frames apart (sigma = gaussian_sigma,
+/// in frames). beta, the spatial dual, the quadrature and the degenerate policy do not enter it.
+pub const MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME: u32 = 2;
 
 /// Compressed sparse rows.
 pub const MESHSEQ_FORMAT_CSR: u32 = 0;
@@ -56,6 +67,15 @@ pub struct meshseq_laplacian_options {
     /// sequence, or a non-converging integral, is an error; MESHSEQ_DEGENERATE_SKIP:
     /// it gets zero weight.
     pub degenerate_policy: u32,
+    /// MESHSEQ_WEIGHTING_DEC (default), MESHSEQ_WEIGHTING_UNIFORM or
+    /// MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME.
+    pub weighting: u32,
+    /// Width of the Gaussian temporal weights in frames, finite and > 0 (default 1); used by
+    /// MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME only.
+    pub gaussian_sigma: f64,
+    /// Temporal band radius r >= 1 in frames (default 2; offsets d >= K do not exist, so the
+    /// effective radius is min(r, K-1)); used by MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME only.
+    pub gaussian_radius: u32,
 }
 
 impl Default for meshseq_laplacian_options {
@@ -68,6 +88,9 @@ impl Default for meshseq_laplacian_options {
             quadrature_tolerance: DEFAULT_TOLERANCE,
             quadrature_nodes: 4,
             degenerate_policy: MESHSEQ_DEGENERATE_FAIL,
+            weighting: MESHSEQ_WEIGHTING_DEC,
+            gaussian_sigma: DEFAULT_GAUSSIAN_SIGMA,
+            gaussian_radius: DEFAULT_GAUSSIAN_RADIUS as u32,
         }
     }
 }
@@ -98,7 +121,7 @@ impl meshseq_laplacian_options {
             spatial_dual,
             quadrature,
             degenerate,
-            weighting: crate::weighting::Weighting::Dec,
+            weighting: weighting(self.weighting, self.gaussian_sigma, self.gaussian_radius)?,
         };
         opts.validate()?;
         Ok(opts)
@@ -107,6 +130,33 @@ impl meshseq_laplacian_options {
 
 fn bad_enum(field: &str, value: u32, family: &str) -> Error {
     Error::invalid_argument(format!("options.{field} is {value}, not one of {family}"))
+}
+
+/// The weighting of the `weighting`, `gaussian_sigma` and `gaussian_radius`
+/// fields of an options struct (the last two checked only for the Gaussian
+/// scheme, the only one that uses them); errors name the field.
+pub(crate) fn weighting(kind: u32, sigma: f64, radius: u32) -> Result<Weighting> {
+    match kind {
+        MESHSEQ_WEIGHTING_DEC => Ok(Weighting::Dec),
+        MESHSEQ_WEIGHTING_UNIFORM => Ok(Weighting::Uniform),
+        MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME => {
+            if !(sigma.is_finite() && sigma > 0.0) {
+                return Err(Error::invalid_argument(format!(
+                    "options.gaussian_sigma is {sigma}; expected a finite value > 0 (frames)"
+                )));
+            }
+            if radius == 0 {
+                return Err(Error::invalid_argument(
+                    "options.gaussian_radius is 0; expected >= 1 (frames)",
+                ));
+            }
+            Ok(Weighting::UniformGaussianTime {
+                sigma,
+                radius: radius as usize,
+            })
+        }
+        other => Err(bad_enum("weighting", other, "MESHSEQ_WEIGHTING_*")),
+    }
 }
 
 /// A read-only view of a sparse matrix owned by a handle: CSR (row `i` holds
@@ -236,7 +286,9 @@ pub extern "C" fn meshseq_laplacian_free(laplacian: *mut meshseq_laplacian) {
 /// @param n_vertices Out: V.
 /// @param n_frames   Out: K.
 /// @param n          Out: V*K, the number of rows (= columns) of W, L and Delta_u.
-/// @param nnz       Out: stored entries of each of them, VK + 2EK + 2V(K-1) (explicit zeros kept).
+/// @param nnz       Out: stored entries of each of them, VK + 2EK + 2V sum_{d=1..R} (K-d) with R
+///                  the temporal band radius (meshseq_laplacian_band(); VK + 2EK + 2V(K-1) for
+///                  R = 1), explicit zeros kept.
 /// @param block_nnz Out: stored entries of one spatial block L^(k), V + 2E.
 /// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT or MESHSEQ_ERR_POISONED.
 #[unsafe(no_mangle)]
@@ -393,10 +445,13 @@ pub extern "C" fn meshseq_laplacian_spatial_weights(
     })
 }
 
-/// Copies the temporal edge weights wt, #(K-1)*V doubles: entry k*V+i couples
-/// vertex i of frames k and k+1.
+/// Copies the temporal edge weights wt over the whole temporal band, #n_temporal doubles
+/// (meshseq_laplacian_band()), offset-major: first the (K-1)*V weights of offset 1 (entry
+/// k*V+i couples vertex i of frames k and k+1), then for d = 2..R the (K-d)*V weights coupling
+/// frames k and k+d. With R = 1 (MESHSEQ_WEIGHTING_DEC, MESHSEQ_WEIGHTING_UNIFORM) these are
+/// exactly #(K-1)*V doubles.
 ///
-/// @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL or MESHSEQ_ERR_NULL_ARGUMENT.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL (nothing written) or MESHSEQ_ERR_NULL_ARGUMENT.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_laplacian_temporal_weights(
     laplacian: *const meshseq_laplacian,
@@ -452,7 +507,8 @@ pub extern "C" fn meshseq_laplacian_spatial_block(
 }
 
 /// Copies the temporal block D^(k): the diagonal of L coupling frames k and
-/// k+1, D[k][i] = wt[k][i] / sqrt(m[k][i] m[k+1][i]), #V doubles.
+/// k+1, D[k][i] = wt[k][i] / sqrt(m[k][i] m[k+1][i]), #V doubles. With a band radius R > 1
+/// the blocks coupling frames k and k+d are copied by meshseq_laplacian_temporal_band_block().
 ///
 /// @param interval k < K-1.
 /// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (interval), MESHSEQ_ERR_BUFFER_TOO_SMALL or
@@ -501,5 +557,61 @@ pub extern "C" fn meshseq_laplacian_apply(
         let xs = raw::slice(x, len, "x")?;
         let ys = raw::slice_mut(y, len, "y")?;
         super::threads::install(|| m.mul_dense(xs, ys, nrhs))
+    })
+}
+
+/// The temporal band of the operator: temporal edges couple vertex i of frames k and k+d for
+/// d = 1..R, k+d < K. Any out-pointer may be NULL.
+///
+/// @param laplacian  The Laplacian (borrowed).
+/// @param radius     Out: the effective band radius R = min(r, K-1) (1 for
+///                   MESHSEQ_WEIGHTING_DEC and MESHSEQ_WEIGHTING_UNIFORM).
+/// @param n_temporal Out: the number of temporal weights, V * sum_{d=1..R} (K-d)
+///                   (meshseq_laplacian_temporal_weights()).
+/// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT or MESHSEQ_ERR_POISONED.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_laplacian_band(
+    laplacian: *const meshseq_laplacian,
+    radius: *mut usize,
+    n_temporal: *mut usize,
+) -> meshseq_status {
+    call_on("meshseq_laplacian_band", laplacian, |s| {
+        let band = s.laplacian.band();
+        raw::write_optional(radius, band.radius());
+        raw::write_optional(n_temporal, band.len());
+        Ok(())
+    })
+}
+
+/// Copies the diagonal block of L coupling frames k and k+d: L[(k,i),(k+d,i)], #V doubles
+/// (d = 1 gives meshseq_laplacian_temporal_block()).
+///
+/// @param interval First frame k, with k + offset < K.
+/// @param offset   d, 1 <= d <= R (meshseq_laplacian_band()).
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (offset outside the band, or k + d >= K),
+///         MESHSEQ_ERR_BUFFER_TOO_SMALL or MESHSEQ_ERR_NULL_ARGUMENT.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_laplacian_temporal_band_block(
+    laplacian: *const meshseq_laplacian,
+    interval: usize,
+    offset: usize,
+    out: *mut f64,
+    capacity: usize,
+) -> meshseq_status {
+    call_on("meshseq_laplacian_temporal_band_block", laplacian, |s| {
+        let radius = s.laplacian.band().radius();
+        if offset == 0 || offset > radius {
+            return Err(Error::invalid_argument(format!(
+                "offset is {offset}; the temporal band has offsets 1..={radius}"
+            )));
+        }
+        let n_frames = s.laplacian.sequence().n_frames();
+        frame_index(s, interval, n_frames - offset, "interval")?;
+        raw::copy_out(
+            &s.laplacian.temporal_block_at(interval, offset),
+            out,
+            capacity,
+            "out",
+        )
     })
 }
