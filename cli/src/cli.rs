@@ -28,6 +28,31 @@ pub enum Command {
     Info(InfoArgs),
 }
 
+/// The weighting scheme of the space-time operator and its parameters.
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct WeightingArgs {
+    /// Weights of the space-time operator: dec (the paper's dual cells), uniform
+    /// (every edge 1, mass 1; Yang et al. 2014) or uniform-gaussian-time (uniform
+    /// in space, Gaussian in time over several frames; Le Naour et al. 2013).
+    #[arg(long, value_enum, default_value_t = WeightingArg::Dec)]
+    pub weighting: WeightingArg,
+    /// Width of the Gaussian temporal weights, in frames (> 0; default 1). Only
+    /// with --weighting uniform-gaussian-time.
+    #[arg(long, value_name = "FRAMES", value_parser = parse_sigma, allow_negative_numbers = true)]
+    pub sigma: Option<f64>,
+    /// Temporal band radius: vertices are joined to themselves up to this many
+    /// frames away (>= 1; default 2). Only with --weighting uniform-gaussian-time.
+    #[arg(long, value_name = "FRAMES", value_parser = parse_radius, allow_negative_numbers = true)]
+    pub radius: Option<usize>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum WeightingArg {
+    Dec,
+    Uniform,
+    UniformGaussianTime,
+}
+
 #[derive(Debug, clap::Args)]
 pub struct DemoArgs {
     /// Output folder.
@@ -64,6 +89,8 @@ pub struct EditArgs {
     /// View direction of the contact sheet (looking along -AXIS).
     #[arg(long, value_enum, default_value_t = ViewAxis::Z)]
     pub view: ViewAxis,
+    #[command(flatten)]
+    pub weighting: WeightingArgs,
 }
 
 #[derive(Debug, clap::Args)]
@@ -83,6 +110,8 @@ pub struct LaplacianArgs {
     /// Output file (.mtx); the mass vector goes beside it as FILE.mass.mtx.
     #[arg(long, value_name = "FILE.mtx")]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub weighting: WeightingArgs,
 }
 
 #[derive(Debug, clap::Args)]
@@ -129,6 +158,24 @@ fn parse_beta(s: &str) -> Result<f64, String> {
     }
 }
 
+/// A finite sigma > 0 (frames).
+fn parse_sigma(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
+        Ok(x) => Err(format!("sigma must be finite and > 0 (frames), got {x}")),
+        Err(_) => Err(format!("'{s}' is not a number")),
+    }
+}
+
+/// A band radius >= 1 (frames).
+fn parse_radius(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(r) if r >= 1 => Ok(r),
+        Ok(_) => Err("the radius must be >= 1 (frames)".into()),
+        Err(_) => Err(format!("'{s}' is not a whole number of frames")),
+    }
+}
+
 /// `K0:K1` with `K0 <= K1`.
 fn parse_window(s: &str) -> Result<(usize, usize), String> {
     let (a, b) = s
@@ -156,6 +203,17 @@ mod tests {
         assert!(parse_window("6").is_err());
         assert!(parse_window("9:3").is_err());
         assert!(parse_window("a:3").is_err());
+    }
+
+    #[test]
+    fn sigma_and_radius_parse() {
+        assert_eq!(parse_sigma("0.5"), Ok(0.5));
+        assert!(parse_sigma("0").is_err());
+        assert!(parse_sigma("-1").is_err());
+        assert!(parse_sigma("inf").is_err());
+        assert_eq!(parse_radius("3"), Ok(3));
+        assert!(parse_radius("0").is_err());
+        assert!(parse_radius("1.5").is_err());
     }
 
     #[test]

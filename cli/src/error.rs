@@ -25,6 +25,15 @@ impl CliError {
         }
     }
 
+    /// A usage error found after parsing (exit code [`EXIT_USAGE`]): flags
+    /// that parse alone but do not go together.
+    pub fn usage(message: impl Into<String>) -> Self {
+        CliError {
+            code: EXIT_USAGE,
+            message: message.into(),
+        }
+    }
+
     /// The process exit code.
     pub fn code(&self) -> u8 {
         self.code

@@ -30,6 +30,7 @@ mod output;
 mod progress;
 mod render;
 mod sequence_io;
+mod weighting;
 
 use std::io::Write;
 use std::process::ExitCode;

@@ -16,14 +16,17 @@ use crate::error::{CliError, CliResult};
 use crate::glb;
 use crate::output::StagedOutput;
 use crate::sequence_io;
+use crate::weighting::describe;
 
 pub fn run(args: &EditArgs) -> CliResult<()> {
+    let weighting = args.weighting.weighting()?;
     let file = edit_file::read(&args.edit)?;
     let seq = sequence_io::load(&args.seq_dir, DegeneratePolicy::Fail)?;
     let base_dir = args.edit.parent().unwrap_or(Path::new("."));
     let resolved = edit_file::resolve_key_frames(&file.key_frames, &seq, base_dir)
         .map_err(|e| e.context(args.edit.display()))?;
-    let plan = plan(args, &file, &seq, resolved.key_frames)?;
+    let mut plan = plan(args, &file, &seq, resolved.key_frames)?;
+    plan.options.weighting = weighting;
     let result = arap_edit::run(&seq, &plan, "edit")?;
 
     let mut out = StagedOutput::new();
@@ -161,6 +164,7 @@ fn report(
             "temporal_anchors": plan.options.anchor_window_ends,
             "roi_boundary_anchors": plan.options.anchor_roi_boundary,
             "max_iterations": plan.options.max_iterations,
+            "weighting": describe(&plan.options.weighting),
             "kappa": st.kappa,
         },
         "iterations": st.iterations,

@@ -10,8 +10,10 @@ use crate::error::CliResult;
 use crate::matrix_market::{self, Storage};
 use crate::output::StagedOutput;
 use crate::sequence_io;
+use crate::weighting::describe;
 
 pub fn run(args: &LaplacianArgs) -> CliResult<()> {
+    let weighting = args.weighting.weighting()?;
     let seq = sequence_io::load(&args.seq_dir, DegeneratePolicy::Fail)?;
     let spatial_dual = match args.dual {
         DualArg::Cotangent => SpatialDual::Cotangent,
@@ -20,6 +22,7 @@ pub fn run(args: &LaplacianArgs) -> CliResult<()> {
     let options = LaplacianOptions {
         beta: args.beta,
         spatial_dual,
+        weighting,
         ..LaplacianOptions::default()
     };
     let (v, k) = (seq.n_vertices(), seq.n_frames());
@@ -39,11 +42,12 @@ pub fn run(args: &LaplacianArgs) -> CliResult<()> {
         ),
     };
     let comment = format!(
-        "meshseq space-time operator: {what}\nsequence {}: V = {v}, K = {k}; beta = {:?}, spatial dual = {:?}\n\
-         row/column of vertex i at frame k = k*V + i + 1",
+        "meshseq space-time operator: {what}\nsequence {}: V = {v}, K = {k}; beta = {:?}, spatial dual = {:?}, \
+         weighting = {}\nrow/column of vertex i at frame k = k*V + i + 1",
         args.seq_dir.display(),
         args.beta,
-        args.dual
+        args.dual,
+        describe(&weighting)
     );
     let mass_path = mass_path(&args.out);
     let mut out = StagedOutput::new();
@@ -51,10 +55,11 @@ pub fn run(args: &LaplacianArgs) -> CliResult<()> {
         matrix_market::write_coordinate(w, matrix, storage, &comment)
     })?;
     let mass_comment = format!(
-        "meshseq space-time mass (diagonal of M), {v} x {k} entries, entry k*V + i + 1\nsequence {}; beta = {:?}, spatial dual = {:?}",
+        "meshseq space-time mass (diagonal of M), {v} x {k} entries, entry k*V + i + 1\nsequence {}; beta = {:?}, spatial dual = {:?}, weighting = {}",
         args.seq_dir.display(),
         args.beta,
-        args.dual
+        args.dual,
+        describe(&weighting)
     );
     out.write_with(&mass_path, |w| {
         matrix_market::write_array(w, lap.mass(), &mass_comment)
