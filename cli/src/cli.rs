@@ -26,6 +26,17 @@ pub enum Command {
     Laplacian(LaplacianArgs),
     /// Counts, validation, bounding box and motion of an OBJ sequence.
     Info(InfoArgs),
+    /// The paper's Fig. 4: one edit of an unevenly tessellated bending bar with
+    /// each weighting scheme, side by side, with the edge-length distortion of
+    /// each (no input files needed).
+    CompareWeights(CompareWeightsArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct CompareWeightsArgs {
+    /// Output folder (created if missing); the picture is compare-weights.png.
+    #[arg(long, value_name = "DIR", default_value = "compare-weights-out")]
+    pub out: PathBuf,
 }
 
 /// The weighting scheme of the space-time operator and its parameters.

@@ -1,11 +1,13 @@
-//! `--weighting` on `laplacian` and `edit`: the files agree with the library.
+//! `--weighting` on `laplacian` and `edit`, and `meshseq compare-weights`
+//! (the paper's Fig. 4): the files and numbers agree with the library.
 
 mod common;
 
 use std::sync::Arc;
 
-use common::{arg, meshseq, meshseq_ok, small_bar};
+use common::{Picture, TILE_BACKGROUND, arg, meshseq, meshseq_ok, small_bar};
 use meshseq::arap::{ArapOptions, ArapSession, KeyFrame};
+use meshseq::comparison::WeightingComparison;
 use meshseq::{Laplacian, LaplacianOptions, Weighting};
 
 /// The entries of a Matrix Market coordinate file, 0-based, and its declared count.
@@ -222,4 +224,66 @@ fn edit_uses_the_weighting() {
         s.deform(None).unwrap();
         assert_eq!(s.frame(1), &frame[..], "{weighting:?}");
     }
+}
+
+/// The distortion printed on the line of `label`.
+fn printed(stdout: &str, label: &str) -> f64 {
+    let line = stdout
+        .lines()
+        .find(|l| l.trim_start().starts_with(label))
+        .unwrap_or_else(|| panic!("no line for {label} in\n{stdout}"));
+    line.split("distortion")
+        .nth(1)
+        .unwrap()
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap()
+}
+
+#[test]
+fn compare_weights_reproduces_fig4() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("cw");
+    let stdout = meshseq_ok(&["compare-weights", "--out", arg(&out)]);
+    let dec = printed(&stdout, "dec (beta=1)");
+    let uniform = printed(&stdout, "uniform ");
+    let gauss = printed(&stdout, "gaussian time (sigma=1, r=2)");
+    assert!(dec < uniform && dec < gauss, "{stdout}");
+    // The printed numbers are the library's experiment, rounded.
+    let cmp = WeightingComparison::default();
+    let seq = Arc::new(cmp.sequence().unwrap());
+    for (w, shown) in WeightingComparison::weightings()
+        .into_iter()
+        .zip([dec, uniform, gauss])
+    {
+        let d = cmp.run(&seq, w).unwrap().distortion;
+        assert!((d - shown).abs() <= 0.5e-5, "{w:?}: {d} printed as {shown}");
+    }
+    // One picture: a rest row and a row per weighting, a column per frame.
+    let pic = Picture::read(&out.join("compare-weights.png"));
+    let (cols, rows) = pic.tile_grid(TILE_BACKGROUND);
+    assert_eq!(
+        (cols.len(), rows.len()),
+        (cmp.n_frames, 4),
+        "{cols:?} {rows:?}"
+    );
+    // Red marks stretched triangles: the uniform rows have far more than DEC's.
+    let red = |row: usize| {
+        cols.iter()
+            .flat_map(|&c| pic.tile(c, rows[row]))
+            .filter(|p| p[0] as i32 > p[1] as i32 + 60)
+            .count()
+    };
+    let (r_dec, r_uniform, r_gauss) = (red(1), red(2), red(3));
+    assert!(
+        r_uniform > 10 * r_dec.max(1) && r_gauss > 10 * r_dec.max(1),
+        "red pixels: dec {r_dec}, uniform {r_uniform}, gaussian {r_gauss}"
+    );
+    assert_eq!(red(0), 0, "the rest row is not coloured by distortion");
+    let bytes = std::fs::metadata(out.join("compare-weights.png"))
+        .unwrap()
+        .len();
+    assert!(bytes < 300_000, "{bytes} bytes");
 }

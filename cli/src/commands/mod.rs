@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+mod compare_weights;
 mod demo;
 mod edit;
 mod info;
@@ -15,6 +16,7 @@ pub fn run(cli: Cli) -> CliResult<()> {
         Command::Edit(args) => edit::run(&args),
         Command::Laplacian(args) => laplacian::run(&args),
         Command::Info(args) => info::run(&args),
+        Command::CompareWeights(args) => compare_weights::run(&args),
     }
 }
 

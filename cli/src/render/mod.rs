@@ -193,6 +193,18 @@ pub fn render_mesh(
     colour: Rgb,
     background: Rgb,
 ) -> Image {
+    render_mesh_with(positions, triangles, view, |_| colour, background)
+}
+
+/// As [`render_mesh`] with its own colour for each triangle:
+/// `colour(t)` for triangle `t` (its index in `triangles`).
+pub fn render_mesh_with(
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    view: &View,
+    colour: impl Fn(usize) -> Rgb,
+    background: Rgb,
+) -> Image {
     let mut image = Image::new(view.width, view.height, background);
     let mut depth = vec![f64::NEG_INFINITY; view.width * view.height];
     let screen: Vec<[f64; 3]> = positions.iter().map(|&p| view.project(p)).collect();
@@ -201,7 +213,7 @@ pub fn render_mesh(
         LIGHT[0] * view.basis[0][1] + LIGHT[1] * view.basis[1][1] + LIGHT[2] * view.basis[2][1],
         LIGHT[0] * view.basis[0][2] + LIGHT[1] * view.basis[1][2] + LIGHT[2] * view.basis[2][2],
     ];
-    for t in triangles {
+    for (index, t) in triangles.iter().enumerate() {
         let [a, b, c] = t.map(|i| positions[i as usize]);
         let n = cross(sub(b, a), sub(c, a));
         let len = norm(n);
@@ -211,7 +223,7 @@ pub fn render_mesh(
         // Two-sided: the input's orientation need not be consistent.
         let lambert = (dot(n, light) / len).abs();
         let shade = 0.22 + 0.78 * lambert;
-        let rgb = colour.map(|ch| (ch as f64 * shade).round().clamp(0.0, 255.0) as u8);
+        let rgb = colour(index).map(|ch| (ch as f64 * shade).round().clamp(0.0, 255.0) as u8);
         let [sa, sb, sc] = t.map(|i| screen[i as usize]);
         rasterise(&mut image, &mut depth, [sa, sb, sc], rgb);
     }
