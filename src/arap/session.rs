@@ -154,7 +154,6 @@ impl ArapSession {
     /// (cotangent dual, default quadrature, `beta = options.beta`,
     /// `weighting = options.weighting`).
     pub fn new(seq: Arc<MeshSequence>, options: ArapOptions) -> Result<ArapSession> {
-        options.weighting.validate()?;
         let lap = Laplacian::new(
             seq,
             &LaplacianOptions {
