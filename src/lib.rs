@@ -18,7 +18,11 @@
 /// cbindgen:ignore
 pub mod arap;
 /// cbindgen:ignore
+pub mod comparison;
+/// cbindgen:ignore
 pub mod connectivity;
+/// cbindgen:ignore
+pub mod distortion;
 /// cbindgen:ignore
 pub mod duals;
 /// cbindgen:ignore
@@ -40,9 +44,12 @@ pub mod sequence;
 pub mod sparse;
 /// cbindgen:ignore
 pub mod synthetic;
+/// cbindgen:ignore
+pub mod weighting;
 
 pub use duals::SpatialDual;
 pub use error::{Error, ErrorKind, Result};
 pub use operator::{Laplacian, LaplacianOptions};
 pub use quadrature::Quadrature;
 pub use sequence::{DegeneratePolicy, MeshSequence, SequenceOptions};
+pub use weighting::Weighting;

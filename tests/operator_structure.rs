@@ -155,7 +155,7 @@ fn pattern_is_reused_across_options() {
     assert_eq!(b.stiffness(), c.stiffness());
     assert_eq!(
         **a.pattern(),
-        *meshseq::operator::space_time_pattern(a.sequence().connectivity(), 4).unwrap()
+        *meshseq::operator::space_time_pattern(a.sequence().connectivity(), 4, 1).unwrap()
     );
 }
 
@@ -536,6 +536,7 @@ fn moving_measures_match_their_definitions() {
         n_along: 5,
         radius: 0.2,
         length: 1.0,
+        ..BarShape::default()
     };
     let bar = shape.bending_sequence(4, 2.5).unwrap();
     let stretched: Vec<Vec3> = bar
