@@ -219,6 +219,7 @@ fn edit_uses_the_weighting() {
         s.set_key_frames(vec![KeyFrame::Handles {
             frame: 2,
             handles: vec![(v as u32 - 1, [top[0] + 0.3, top[1], top[2]])],
+            method: Default::default(),
         }])
         .unwrap();
         s.deform(None).unwrap();
