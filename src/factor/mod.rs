@@ -139,6 +139,8 @@ struct Analysis {
     mass: Vec<f64>,
     held: HeldCoupling,
     chol: SymbolicCholesky<usize>,
+    /// How supernodal solves split the elimination tree (`None`: simplicial).
+    solve_plan: Option<solve::SolvePlan>,
     /// Structural nnz(L), diagonal included (exact column counts, no
     /// supernode padding: comparable with CHOLMOD's `lnz`).
     fill: usize,
@@ -269,6 +271,10 @@ impl Analysis {
         let mass = perm.iter().map(|&f| spec.mass[free.global(f)]).collect();
         let held = system::held_coupling(s, &free);
         let pattern = SymbolicSparseColMat::new_checked(n, n, pp.col_ptr, None, pp.row_idx);
+        let solve_plan = match chol.raw() {
+            SymbolicCholeskyRaw::Supernodal(sn) => Some(solve::SolvePlan::new(sn)),
+            SymbolicCholeskyRaw::Simplicial(_) => None,
+        };
         Ok(Analysis {
             free,
             n_vertices: spec.n_vertices,
@@ -279,6 +285,7 @@ impl Analysis {
             mass,
             held,
             chol,
+            solve_plan,
             fill,
             par: if opts.parallel {
                 Par::rayon(0)
@@ -597,7 +604,13 @@ impl Factor {
                 );
             }
             SymbolicCholeskyRaw::Supernodal(s) => {
-                solve::supernodal_solve(s, &self.l_values, x, nrhs, a.par);
+                let plan = a.solve_plan.as_ref().ok_or_else(|| {
+                    Error::new(
+                        ErrorKind::Internal,
+                        "supernodal factor without a solve plan",
+                    )
+                })?;
+                solve::supernodal_solve(s, plan, &self.l_values, x, nrhs, a.par);
             }
         }
         Ok(())
