@@ -220,17 +220,17 @@ fn prism_lengths(seq: &MeshSequence, h: &[f64]) -> Result<Vec<f64>> {
 fn prism_integrals(seq: &MeshSequence, opts: &LaplacianOptions) -> Result<Vec<PrismIntegrals>> {
     let n_tris = seq.n_triangles();
     let n = (seq.n_frames() - 1) * n_tris;
-    // Filled in place (no zero-fill of the operator's largest intermediate
-    // array); a failing prism is only marked here and recomputed for its error.
-    let mut out = Vec::new();
-    out.try_reserve_exact(n)?;
+    // A failing prism is only marked here and recomputed for its error.
+    // (Indexed `for_each` over a filled array: collecting into a vector with
+    // `par_extend` balanced the threads measurably worse.)
+    let mut out = try_vec(n, PrismIntegrals::default())?;
     let first_error = AtomicUsize::new(usize::MAX);
-    out.par_extend((0..n).into_par_iter().map(|idx| {
-        prism(seq, opts, idx / n_tris, idx % n_tris).unwrap_or_else(|_| {
+    out.par_iter_mut().enumerate().for_each(|(idx, o)| {
+        *o = prism(seq, opts, idx / n_tris, idx % n_tris).unwrap_or_else(|_| {
             first_error.fetch_min(idx, AtomicOrdering::Relaxed);
             PrismIntegrals::default()
         })
-    }));
+    });
     match first_error.into_inner() {
         usize::MAX => Ok(out),
         idx => Err(prism(seq, opts, idx / n_tris, idx % n_tris)

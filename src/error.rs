@@ -1,6 +1,7 @@
 //! The library's error type: a kind (what went wrong, stable) and a message
 //! (which face, which frame, which argument).
 
+use rayon::prelude::*;
 use std::fmt;
 
 /// What went wrong. Each kind maps to exactly one C status code, so kinds are
@@ -120,9 +121,19 @@ pub(crate) fn checked_mul(a: usize, b: usize, what: &str) -> Result<usize> {
 }
 
 /// A vector of `len` copies of `value`, failing with `OutOfMemory` instead of aborting.
-pub(crate) fn try_vec<T: Clone>(len: usize, value: T) -> Result<Vec<T>> {
+///
+/// Large vectors are filled on the rayon pool: the fill is their first touch,
+/// so the page faults of the operator's big arrays are spread over the threads
+/// instead of serialising the parallel assembly.
+pub(crate) fn try_vec<T: Clone + Send + Sync>(len: usize, value: T) -> Result<Vec<T>> {
+    const PARALLEL_FILL: usize = 1 << 16;
     let mut v = Vec::new();
     v.try_reserve_exact(len)?;
-    v.resize(len, value);
+    if len >= PARALLEL_FILL {
+        // Writes into the reserved capacity (no reallocation).
+        v.par_extend(rayon::iter::repeat_n(value, len));
+    } else {
+        v.resize(len, value);
+    }
     Ok(v)
 }
