@@ -354,7 +354,8 @@ typedef struct meshseq_factor_options {
      */
     uint32_t supernodal;
     /**
-     * 1: parallel dense kernels, 0: sequential (the default is what measured faster).
+     * 1: parallel dense kernels, 0: sequential (the default is what measured faster). Supernodal
+     * solves use the library's threads for independent subtrees either way.
      */
     uint32_t parallel;
 } meshseq_factor_options;

@@ -70,7 +70,9 @@ pub struct FactorOptions {
     /// Supernodal (blocked, dense kernels) rather than simplicial LLᵀ.
     pub supernodal: bool,
     /// Run faer's dense kernels on the rayon pool (`Par::rayon`) instead of
-    /// sequentially. Either way results do not depend on the thread count.
+    /// sequentially. Supernodal solves run independent subtrees of the
+    /// elimination tree on the pool either way. Results do not depend on the
+    /// thread count.
     pub parallel: bool,
 }
 

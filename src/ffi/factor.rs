@@ -27,7 +27,8 @@ pub struct meshseq_factor_options {
     pub ordering: u32,
     /// 1: supernodal LL^T (default), 0: simplicial.
     pub supernodal: u32,
-    /// 1: parallel dense kernels, 0: sequential (the default is what measured faster).
+    /// 1: parallel dense kernels, 0: sequential (the default is what measured faster). Supernodal
+    /// solves use the library's threads for independent subtrees either way.
     pub parallel: u32,
 }
 
