@@ -9,6 +9,7 @@
 use std::sync::atomic::{AtomicUsize, Ordering as AtomicOrdering};
 
 use rayon::prelude::*;
+use wide::f64x2;
 
 use crate::error::{Error, ErrorKind, Result, try_vec};
 use crate::geometry::{Vec3, cross, dot, norm, sub};
@@ -338,24 +339,10 @@ impl Integrand<4> for CotangentIntegrand<'_> {
         Sample { value, envelope }
     }
 
-    /// The `M` points evaluated side by side (structure of arrays: the square
-    /// roots and divisions of independent points overlap), then summed in
-    /// point order. The weight is folded into the one division per point
-    /// (`w cot/2 = cos-term * (w/2) / |n|`).
+    /// The per-point terms ([`point_terms`]) summed in point order.
     #[inline]
     fn weighted_sum<const M: usize>(&self, ls: &[f64; M], ws: &[f64; M]) -> [f64; 4] {
-        let t = self.0;
-        let half_w: [f64; M] = std::array::from_fn(|q| 0.5 * ws[q]);
-        let twice_area: [f64; M] = std::array::from_fn(|q| t.twice_area(ls[q]));
-        let w_inv: [f64; M] = std::array::from_fn(|q| half_w[q] / twice_area[q]);
-        let mut sum = [0.0; 4];
-        for q in 0..M {
-            sum[0] += half_w[q] * twice_area[q];
-            for c in 0..3 {
-                sum[c + 1] += quadratic(&t.cos[c], ls[q]) * w_inv[q];
-            }
-        }
-        sum
+        point_terms(self.0, ls, ws).map(|terms| terms.iter().fold(0.0, |sum, &x| sum + x))
     }
 
     /// The area is its own envelope; for the cotangents, `1/(2 sin theta) =
@@ -387,6 +374,66 @@ impl Integrand<4> for CotangentIntegrand<'_> {
         }
         sum
     }
+}
+
+/// The weighted integrand at `M` points, per component: `(w/2) |n|` (the
+/// area) and, per corner, `-e_a.e_b (w/2) / |n|` (`cot/2`, the weight folded
+/// into the one division per point). Two points per instruction (`wide`:
+/// SSE2 lanes on x86-64, square roots and divisions included, which the
+/// compiler does not pack by itself there), with exactly the scalar
+/// operations per lane, so the bits are those of [`point_terms_scalar`].
+#[inline(always)]
+fn point_terms<const M: usize>(t: &MovingTriangle, ls: &[f64; M], ws: &[f64; M]) -> [[f64; M]; 4] {
+    let mut out = [[0.0; M]; 4];
+    let [n0, n1, n2] = &t.normal;
+    for q in (0..M - M % 2).step_by(2) {
+        let l = f64x2::new([ls[q], ls[q + 1]]);
+        // c0 + l (c1 + l c2), as `quadratic`.
+        let poly = |c0: f64, c1: f64, c2: f64| {
+            f64x2::splat(c0) + l * (f64x2::splat(c1) + l * f64x2::splat(c2))
+        };
+        let n: [f64x2; 3] = std::array::from_fn(|x| poly(n0[x], n1[x], n2[x]));
+        let twice_area = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        let half_w = f64x2::splat(0.5) * f64x2::new([ws[q], ws[q + 1]]);
+        let w_inv = half_w / twice_area;
+        let mut store = |c: usize, v: f64x2| {
+            let [a, b] = v.to_array();
+            (out[c][q], out[c][q + 1]) = (a, b);
+        };
+        store(0, half_w * twice_area);
+        for c in 0..3 {
+            let [c0, c1, c2] = t.cos[c];
+            store(c + 1, poly(c0, c1, c2) * w_inv);
+        }
+    }
+    if M % 2 == 1 {
+        let q = M - 1;
+        let last = point_terms_scalar(t, &[ls[q]], &[ws[q]]);
+        for c in 0..4 {
+            out[c][q] = last[c][0];
+        }
+    }
+    out
+}
+
+/// [`point_terms`] one point at a time.
+#[inline(always)]
+fn point_terms_scalar<const M: usize>(
+    t: &MovingTriangle,
+    ls: &[f64; M],
+    ws: &[f64; M],
+) -> [[f64; M]; 4] {
+    let mut out = [[0.0; M]; 4];
+    for q in 0..M {
+        let (l, half_w) = (ls[q], 0.5 * ws[q]);
+        let twice_area = t.twice_area(l);
+        let w_inv = half_w / twice_area;
+        out[0][q] = half_w * twice_area;
+        for c in 0..3 {
+            out[c + 1][q] = quadratic(&t.cos[c], l) * w_inv;
+        }
+    }
+    out
 }
 
 /// The area alone (its own envelope).
@@ -693,6 +740,20 @@ mod tests {
         fn envelope_sum<const M: usize>(&self, ls: &[f64; M], ws: &[f64; M]) -> [f64; 4] {
             self.0.envelope_sum(ls, ws)
         }
+    }
+
+    #[test]
+    fn packed_and_scalar_point_terms_give_the_same_bits() {
+        let q0 = [[0.1, -0.3, 0.2], [1.2, 0.1, -0.4], [0.3, 0.9, 0.05]];
+        let q1 = [[0.15, -0.2, 0.1], [1.0, 0.3, -0.2], [0.2, 1.1, 0.3]];
+        let t = MovingTriangle::new(q0, q1);
+        let ls: [f64; 5] = [0.01, 0.13, 0.29, 0.37, 0.49];
+        let ws: [f64; 5] = [0.03, 0.07, 0.11, 0.13, 0.17];
+        let bits = |x: [[f64; 5]; 4]| x.map(|r| r.map(f64::to_bits));
+        assert_eq!(
+            bits(point_terms(&t, &ls, &ws)),
+            bits(point_terms_scalar(&t, &ls, &ws))
+        );
     }
 
     #[test]
