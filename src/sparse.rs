@@ -32,17 +32,28 @@ impl SparsityPattern {
                 indices.len()
             )));
         }
-        for i in 0..n {
-            if indptr[i] > indptr[i + 1] {
-                return Err(bad(format!("indptr decreases at row {i}")));
+        // Rows checked in parallel blocks (the operator's pattern has millions
+        // of entries); the first bad row in row order is reported.
+        const BLOCK: usize = 4096;
+        let decreases = |i: usize| indptr[i] > indptr[i + 1] || indptr[i + 1] > indices.len();
+        let row_is_bad = |i: usize| {
+            decreases(i) || {
+                let row = &indices[indptr[i]..indptr[i + 1]];
+                row.windows(2).any(|w| w[0] >= w[1]) || row.last().is_some_and(|&j| j as usize >= n)
             }
-            let row = &indices[indptr[i]..indptr[i + 1]];
-            if row.windows(2).any(|w| w[0] >= w[1]) || row.last().is_some_and(|&j| j as usize >= n)
-            {
-                return Err(bad(format!(
-                    "row {i} has unsorted or out-of-range column indices"
-                )));
-            }
+        };
+        let first_bad = (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .find_map_first(|b| (b * BLOCK..n.min((b + 1) * BLOCK)).find(|&i| row_is_bad(i)));
+        if let Some(i) = first_bad {
+            return Err(bad(if decreases(i) {
+                format!(
+                    "indptr decreases at row {i} (or passes the {} entries)",
+                    indices.len()
+                )
+            } else {
+                format!("row {i} has unsorted or out-of-range column indices")
+            }));
         }
         Ok(SparsityPattern { n, indptr, indices })
     }
@@ -262,5 +273,16 @@ mod tests {
     fn bad_patterns_are_rejected() {
         assert!(SparsityPattern::new(2, vec![0, 2, 3], vec![1, 0, 1]).is_err());
         assert!(SparsityPattern::new(2, vec![0, 1, 2], vec![0, 2]).is_err());
+        // A row pointer past the entries is an error, not a panic.
+        let e = SparsityPattern::new(2, vec![0, 5, 2], vec![0, 1]).unwrap_err();
+        assert!(e.message().contains("row 0"), "{}", e.message());
+        // The first bad row is named, whichever block finds one first.
+        let n = 10_000;
+        let mut indices: Vec<u32> = (0..n).flat_map(|_| [0, 1]).collect();
+        indices.swap(2 * 9_000, 2 * 9_000 + 1);
+        indices.swap(2 * 7_000, 2 * 7_000 + 1);
+        let indptr: Vec<usize> = (0..=n).map(|r| 2 * r).collect();
+        let e = SparsityPattern::new(n, indptr, indices).unwrap_err();
+        assert!(e.message().contains("row 7000"), "{}", e.message());
     }
 }
