@@ -2,11 +2,13 @@
 //! temporal edge lengths, the prism time measure, vertex duals (mass),
 //! spatial edge weights for both spatial duals, and temporal edge weights.
 //!
-//! Every time integral belongs to one (interval, triangle, half interval), so
-//! all integrals are computed independently in parallel and then summed per
-//! output entry in a fixed order: results do not depend on the thread count.
-
-use std::sync::atomic::{AtomicUsize, Ordering as AtomicOrdering};
+//! Every time integral belongs to one (interval, triangle, half interval).
+//! The intervals are integrated in parallel, each summing its triangles into
+//! per-vertex and per-edge sums in triangle order; a frame's measures then add
+//! the sums of the half intervals before and after it. The order of every sum
+//! is fixed, so results do not depend on the thread count, and no `(K-1) x F`
+//! array of prism integrals is ever held (on samba that was 42 MB of page
+//! faults, the part of the assembly that scaled worst on two threads).
 
 use rayon::prelude::*;
 use wide::f64x2;
@@ -98,11 +100,12 @@ impl DualMeasures {
         // Every array here is K x V, K x E or (K-1) x F: allocated fallibly.
         let temporal_lengths = temporal_lengths(seq, opts.beta)?;
         let prism_lengths = prism_lengths(seq, &temporal_lengths)?;
-        let prisms = prism_integrals(seq, opts)?;
-        let stats = quadrature_stats(&prisms);
-        let mass = mass(seq, &prism_lengths, &prisms)?;
-        let spatial_weights = spatial_weights(seq, opts.spatial_dual, &prism_lengths, &prisms)?;
-        let temporal_duals = temporal_duals(seq, &prisms)?;
+        let sums = interval_sums(seq, opts, &prism_lengths)?;
+        let stats = total_stats(&sums);
+        let mass = mass(seq, &sums)?;
+        let spatial_weights = spatial_weights(seq, opts.spatial_dual, &sums)?;
+        let temporal_duals = temporal_duals(seq, &sums)?;
+        drop(sums);
         let mut temporal_weights = try_vec(temporal_duals.len(), 0.0)?;
         temporal_weights
             .par_iter_mut()
@@ -214,29 +217,6 @@ fn prism_lengths(seq: &MeshSequence, h: &[f64]) -> Result<Vec<f64>> {
             }
         });
     Ok(big_h)
-}
-
-/// All prism integrals, `(K-1) x F`, in parallel; the first error in
-/// (interval, triangle) order is returned.
-fn prism_integrals(seq: &MeshSequence, opts: &LaplacianOptions) -> Result<Vec<PrismIntegrals>> {
-    let n_tris = seq.n_triangles();
-    let n = (seq.n_frames() - 1) * n_tris;
-    // A failing prism is only marked here and recomputed for its error.
-    // (Indexed `for_each` over a filled array: collecting into a vector with
-    // `par_extend` balanced the threads measurably worse.)
-    let mut out = try_vec(n, PrismIntegrals::default())?;
-    let first_error = AtomicUsize::new(usize::MAX);
-    out.par_iter_mut().enumerate().for_each(|(idx, o)| {
-        *o = prism(seq, opts, idx / n_tris, idx % n_tris).unwrap_or_else(|_| {
-            first_error.fetch_min(idx, AtomicOrdering::Relaxed);
-            PrismIntegrals::default()
-        })
-    });
-    match first_error.into_inner() {
-        usize::MAX => Ok(out),
-        idx => Err(prism(seq, opts, idx / n_tris, idx % n_tris)
-            .expect_err("a prism that failed once fails again")),
-    }
 }
 
 /// The corner positions of triangle `f` at frames `k` and `k+1`.
@@ -611,110 +591,146 @@ pub fn segment_length_integral(a: Vec3, d: Vec3, l0: f64, l1: f64) -> f64 {
     0.5 * (term1 + term2)
 }
 
-fn quadrature_stats(prisms: &[PrismIntegrals]) -> QuadratureStats {
-    let mut s = QuadratureStats::default();
-    for h in prisms.iter().flat_map(|p| &p.halves) {
-        if h.depth == NOT_ADAPTIVE {
-            continue;
-        }
-        s.integrations += 1;
-        s.bisected += usize::from(h.depth > 0);
-        s.max_depth = s.max_depth.max(u32::from(h.depth));
-    }
-    s
+/// The integrals of one interval `k..k+1`, summed per vertex and edge (SPEC
+/// §3.1-3.3), triangles in increasing order; index 0 of each pair is the half
+/// interval next to frame `k`, index 1 the one next to frame `k+1`.
+struct IntervalSums {
+    /// `sum_f H[k][f] int A_f`, per vertex (`V` each; the 1/3 comes later).
+    area: [Vec<f64>; 2],
+    /// `sum_f H[k][f] int (spatial integrand)`, per edge (`E` each).
+    spatial: [Vec<f64>; 2],
+    /// `sum_f A_f(1/2)`, per vertex (`V`).
+    mid_area: Vec<f64>,
+    stats: QuadratureStats,
 }
 
-/// `m[k][i]`, `K x V` (SPEC §3.1): incident triangles in increasing order, each
-/// with its half interval after frame k, then the one before.
-fn mass(seq: &MeshSequence, big_h: &[f64], prisms: &[PrismIntegrals]) -> Result<Vec<f64>> {
-    let (v, nf) = (seq.n_vertices(), seq.n_frames());
-    let tris = seq.connectivity().triangles();
-    let mut m = try_vec(nf * v, 0.0)?;
-    m.par_chunks_mut(v).enumerate().for_each(|(k, mk)| {
-        for_each_half(k, nf, big_h, prisms, |f, h, half| {
-            for &i in &tris[f] {
-                mk[i as usize] += h * half.area;
-            }
-        });
-        mk.iter_mut().for_each(|x| *x /= 3.0);
-    });
-    Ok(m)
-}
-
-/// Calls `add(f, H, half integrals)` for the half intervals next to frame `k`:
-/// triangles in increasing order, for each the half after frame `k`, then the
-/// one before. Scattering in this order sums every vertex's and edge's terms in
-/// the order of its sorted incident triangles, reading `prisms` sequentially.
-fn for_each_half(
-    k: usize,
-    nf: usize,
+/// The sums of every interval, intervals in parallel (each one sequential
+/// over its triangles, so the sums do not depend on the thread count); the
+/// first error in (interval, triangle) order is returned. Only these per-frame
+/// sums are kept, not the `(K-1) x F` prism integrals.
+fn interval_sums(
+    seq: &MeshSequence,
+    opts: &LaplacianOptions,
     big_h: &[f64],
-    prisms: &[PrismIntegrals],
-    mut add: impl FnMut(usize, f64, &HalfIntegrals),
-) {
-    let n_tris = prisms.len() / (nf - 1);
-    let interval = |j: usize| {
-        (
-            &big_h[j * n_tris..][..n_tris],
-            &prisms[j * n_tris..][..n_tris],
-        )
-    };
-    let after = (k + 1 < nf).then(|| interval(k));
-    let before = (k > 0).then(|| interval(k - 1));
-    for f in 0..n_tris {
-        if let Some((h, p)) = after {
-            add(f, h[f], &p[f].halves[0]);
-        }
-        if let Some((h, p)) = before {
-            add(f, h[f], &p[f].halves[1]);
-        }
-    }
+) -> Result<Vec<IntervalSums>> {
+    let n_tris = seq.n_triangles();
+    let sums: Vec<Result<IntervalSums>> = (0..seq.n_frames() - 1)
+        .into_par_iter()
+        .map(|k| one_interval(seq, opts, &big_h[k * n_tris..(k + 1) * n_tris], k))
+        .collect();
+    sums.into_iter().collect()
 }
 
-/// `w[k][e]`, `K x E` (SPEC §3.2): the edge's triangles in increasing order
-/// (as [`crate::connectivity::Connectivity::edge_triangles`] lists them), each
-/// with its half interval after frame k, then the one before.
+fn one_interval(
+    seq: &MeshSequence,
+    opts: &LaplacianOptions,
+    big_h: &[f64],
+    k: usize,
+) -> Result<IntervalSums> {
+    let conn = seq.connectivity();
+    let (v, e) = (seq.n_vertices(), conn.n_edges());
+    let mut out = IntervalSums {
+        area: [try_vec(v, 0.0)?, try_vec(v, 0.0)?],
+        spatial: [try_vec(e, 0.0)?, try_vec(e, 0.0)?],
+        mid_area: try_vec(v, 0.0)?,
+        stats: QuadratureStats::default(),
+    };
+    for (f, (tri, edges)) in conn
+        .triangles()
+        .iter()
+        .zip(conn.triangle_edges())
+        .enumerate()
+    {
+        let p = prism(seq, opts, k, f)?;
+        let h = big_h[f];
+        for (half, hi) in p.halves.iter().enumerate() {
+            if hi.depth != NOT_ADAPTIVE {
+                out.stats.integrations += 1;
+                out.stats.bisected += usize::from(hi.depth > 0);
+                out.stats.max_depth = out.stats.max_depth.max(u32::from(hi.depth));
+            }
+            for &i in tri {
+                out.area[half][i as usize] += h * hi.area;
+            }
+            for (c, &edge) in edges.iter().enumerate() {
+                out.spatial[half][edge as usize] += h * hi.spatial[c];
+            }
+        }
+        for &i in tri {
+            out.mid_area[i as usize] += p.mid_area;
+        }
+    }
+    Ok(out)
+}
+
+fn total_stats(sums: &[IntervalSums]) -> QuadratureStats {
+    sums.iter()
+        .fold(QuadratureStats::default(), |a, s| QuadratureStats {
+            integrations: a.integrations + s.stats.integrations,
+            bisected: a.bisected + s.stats.bisected,
+            max_depth: a.max_depth.max(s.stats.max_depth),
+        })
+}
+
+/// `out[k] = (after[k] + before[k]) / divisor`, frames in parallel: for frame `k`
+/// the half after it (interval `k`) and the half before it (interval `k-1`),
+/// `pick` choosing the per-vertex or per-edge sums of a half.
+fn per_frame(
+    sums: &[IntervalSums],
+    len: usize,
+    divisor: f64,
+    pick: impl Fn(&IntervalSums, usize) -> &[f64] + Sync,
+) -> Result<Vec<f64>> {
+    let nf = sums.len() + 1;
+    let mut out = try_vec(nf * len, 0.0)?;
+    out.par_chunks_mut(len).enumerate().for_each(|(k, ok)| {
+        let after = (k + 1 < nf).then(|| pick(&sums[k], 0));
+        let before = (k > 0).then(|| pick(&sums[k - 1], 1));
+        for (i, o) in ok.iter_mut().enumerate() {
+            let a = after.map_or(0.0, |x| x[i]);
+            let b = before.map_or(0.0, |x| x[i]);
+            *o = (a + b) / divisor;
+        }
+    });
+    Ok(out)
+}
+
+/// `m[k][i]`, `K x V` (SPEC §3.1).
+fn mass(seq: &MeshSequence, sums: &[IntervalSums]) -> Result<Vec<f64>> {
+    per_frame(sums, seq.n_vertices(), 3.0, |s, half| &s.area[half])
+}
+
+/// `w[k][e]`, `K x E` (SPEC §3.2): for the barycentric dual divided by the
+/// frame's edge length.
 fn spatial_weights(
     seq: &MeshSequence,
     dual: SpatialDual,
-    big_h: &[f64],
-    prisms: &[PrismIntegrals],
+    sums: &[IntervalSums],
 ) -> Result<Vec<f64>> {
-    let nf = seq.n_frames();
-    let conn = seq.connectivity();
-    let (edges, tri_edges) = (conn.edges(), conn.triangle_edges());
-    let n_edges = edges.len();
-    let mut w = try_vec(nf * n_edges, 0.0)?;
-    w.par_chunks_mut(n_edges).enumerate().for_each(|(k, wk)| {
-        for_each_half(k, nf, big_h, prisms, |f, h, half| {
-            for (c, &e) in tri_edges[f].iter().enumerate() {
-                wk[e as usize] += h * half.spatial[c];
-            }
-        });
-        if dual == SpatialDual::Barycentric {
-            let p = seq.frame(k);
-            for (we, &[i, j]) in wk.iter_mut().zip(edges) {
-                let l = norm(sub(p[i as usize], p[j as usize]));
-                *we = if l > 0.0 { *we / l } else { 0.0 };
-            }
-        }
-    });
+    let edges = seq.connectivity().edges();
+    let mut w = per_frame(sums, edges.len(), 1.0, |s, half| &s.spatial[half])?;
+    if dual == SpatialDual::Barycentric {
+        w.par_chunks_mut(edges.len())
+            .enumerate()
+            .for_each(|(k, wk)| {
+                let p = seq.frame(k);
+                for (we, &[i, j]) in wk.iter_mut().zip(edges) {
+                    let l = norm(sub(p[i as usize], p[j as usize]));
+                    *we = if l > 0.0 { *we / l } else { 0.0 };
+                }
+            });
+    }
     Ok(w)
 }
 
-/// `dualT[k][i] = (1/3) sum_f A_f(1/2)`, `(K-1) x V` (SPEC §3.3), incident
-/// triangles in increasing order.
-fn temporal_duals(seq: &MeshSequence, prisms: &[PrismIntegrals]) -> Result<Vec<f64>> {
-    let (v, n_tris) = (seq.n_vertices(), seq.n_triangles());
-    let tris = seq.connectivity().triangles();
-    let mut d = try_vec((seq.n_frames() - 1) * v, 0.0)?;
-    d.par_chunks_mut(v).enumerate().for_each(|(k, dk)| {
-        for (t, p) in tris.iter().zip(&prisms[k * n_tris..(k + 1) * n_tris]) {
-            for &i in t {
-                dk[i as usize] += p.mid_area;
-            }
-        }
-        dk.iter_mut().for_each(|x| *x /= 3.0);
+/// `dualT[k][i] = (1/3) sum_f A_f(1/2)`, `(K-1) x V` (SPEC §3.3).
+fn temporal_duals(seq: &MeshSequence, sums: &[IntervalSums]) -> Result<Vec<f64>> {
+    let v = seq.n_vertices();
+    let mut d = try_vec(sums.len() * v, 0.0)?;
+    d.par_chunks_mut(v).zip(sums).for_each(|(dk, s)| {
+        dk.iter_mut()
+            .zip(&s.mid_area)
+            .for_each(|(x, &a)| *x = a / 3.0)
     });
     Ok(d)
 }
