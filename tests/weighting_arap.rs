@@ -2,39 +2,13 @@
 //! weights and graph, unedited sequences kept, edits with each weighting, a
 //! session's weighting fixed, refused parameters.
 
-use std::sync::Arc;
-
 use meshseq::arap::{ArapOptions, ArapSession, ArapWeights, KeyFrame};
 use meshseq::geometry::{Vec3, norm, sub};
-use meshseq::synthetic::{BarShape, BarTessellation};
-use meshseq::{ErrorKind, Laplacian, LaplacianOptions, MeshSequence, Weighting};
+use meshseq::{ErrorKind, Laplacian, MeshSequence, Weighting};
 
-fn graded_bar() -> BarShape {
-    BarShape {
-        n_around: 6,
-        n_along: 5,
-        tessellation: BarTessellation::Graded {
-            along: 5.0,
-            around: 3.0,
-        },
-        ..BarShape::default()
-    }
-}
-
-fn bending(k: usize) -> Arc<MeshSequence> {
-    Arc::new(graded_bar().bending_sequence(k, 1.2).unwrap())
-}
-
-fn gaussian(sigma: f64, radius: usize) -> Weighting {
-    Weighting::UniformGaussianTime { sigma, radius }
-}
-
-fn with(weighting: Weighting) -> LaplacianOptions {
-    LaplacianOptions {
-        weighting,
-        ..LaplacianOptions::default()
-    }
-}
+#[path = "common/weighting.rs"]
+mod weighting_common;
+use weighting_common::{bending, gaussian, with};
 
 /// Degree of every vertex in the mesh.
 fn degrees(seq: &MeshSequence) -> Vec<usize> {

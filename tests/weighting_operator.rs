@@ -5,36 +5,12 @@
 use std::sync::Arc;
 
 use meshseq::operator::space_time_pattern;
-use meshseq::synthetic::{BarShape, BarTessellation};
 use meshseq::weighting::{DEFAULT_GAUSSIAN_RADIUS, DEFAULT_GAUSSIAN_SIGMA, TemporalBand};
 use meshseq::{ErrorKind, Laplacian, LaplacianOptions, MeshSequence, Weighting};
 
-fn graded_bar() -> BarShape {
-    BarShape {
-        n_around: 6,
-        n_along: 5,
-        tessellation: BarTessellation::Graded {
-            along: 5.0,
-            around: 3.0,
-        },
-        ..BarShape::default()
-    }
-}
-
-fn bending(k: usize) -> Arc<MeshSequence> {
-    Arc::new(graded_bar().bending_sequence(k, 1.2).unwrap())
-}
-
-fn gaussian(sigma: f64, radius: usize) -> Weighting {
-    Weighting::UniformGaussianTime { sigma, radius }
-}
-
-fn with(weighting: Weighting) -> LaplacianOptions {
-    LaplacianOptions {
-        weighting,
-        ..LaplacianOptions::default()
-    }
-}
+#[path = "common/weighting.rs"]
+mod weighting_common;
+use weighting_common::{bending, gaussian, graded_bar, with};
 
 /// `V K + 2 E K + 2 V sum_{d=1..R} (K - d)`.
 fn band_nnz(seq: &MeshSequence, radius: usize) -> usize {
