@@ -14,6 +14,8 @@
 //! sequentially. The subtrees are chosen from the tree alone, so the result
 //! is the same for any number of threads.
 
+use std::collections::BinaryHeap;
+
 use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
@@ -88,23 +90,24 @@ impl SolvePlan {
             }
         }
         let total: f64 = work.iter().sum();
-        let (mut cut, mut top, mut top_work) = (roots, Vec::new(), 0.0);
-        while let Some((at, &largest)) = cut
-            .iter()
-            .enumerate()
-            .max_by(|a, b| subtree_work[*a.1].total_cmp(&subtree_work[*b.1]))
-        {
+        // The cut, largest subtree first (work >= 0, so its bits order like its
+        // value; ties go to the higher index): O(log n) per split.
+        let key = |s: usize| (subtree_work[s].to_bits(), s);
+        let mut cut: BinaryHeap<(u64, usize)> = roots.into_iter().map(key).collect();
+        let (mut top, mut top_work) = (Vec::new(), 0.0);
+        while let Some(&(_, largest)) = cut.peek() {
             if subtree_work[largest] <= SUBTREE_SHARE * total
                 || children[largest].is_empty()
                 || top_work + work[largest] > MAX_TOP_SHARE * total
             {
                 break;
             }
-            cut.swap_remove(at);
+            cut.pop();
             top.push(largest);
             top_work += work[largest];
-            cut.extend_from_slice(&children[largest]);
+            cut.extend(children[largest].iter().map(|&c| key(c)));
         }
+        let mut cut: Vec<usize> = cut.into_iter().map(|(_, s)| s).collect();
         cut.sort_unstable();
         top.sort_unstable();
         let subtrees: Vec<Vec<usize>> = cut
