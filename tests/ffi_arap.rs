@@ -1,7 +1,7 @@
 //! The ARAP session through the C ABI: edits, callbacks and cancellation,
 //! stats, untouched outputs on errors.
 
-use std::ffi::{CStr, c_void};
+use std::ffi::c_void;
 use std::ptr;
 
 use meshseq::ffi::arap::*;
@@ -10,12 +10,9 @@ use meshseq::ffi::sequence::*;
 use meshseq::ffi::status::*;
 use meshseq::synthetic::BarShape;
 
-fn last_message() -> String {
-    // SAFETY: never NULL, valid until the next failing call on this thread.
-    unsafe { CStr::from_ptr(meshseq::ffi::meshseq_last_error_message()) }
-        .to_string_lossy()
-        .into_owned()
-}
+#[path = "common/ffi.rs"]
+mod ffi_common;
+use ffi_common::last_message;
 
 struct Bar {
     seq: *mut meshseq_sequence,

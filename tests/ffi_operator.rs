@@ -2,7 +2,6 @@
 //! products agree with the Rust-side matrices; errors are named; handles
 //! outlive their parents.
 
-use std::ffi::CStr;
 use std::ptr;
 use std::sync::Arc;
 
@@ -13,12 +12,9 @@ use meshseq::ffi::status::*;
 use meshseq::operator::{Laplacian, LaplacianOptions};
 use meshseq::synthetic::BarShape;
 
-fn last_message() -> String {
-    // SAFETY: never NULL, valid until the next failing call on this thread.
-    unsafe { CStr::from_ptr(meshseq::ffi::meshseq_last_error_message()) }
-        .to_string_lossy()
-        .into_owned()
-}
+#[path = "common/ffi.rs"]
+mod ffi_common;
+use ffi_common::{last_message, sequence_handle};
 
 fn bar_sequence() -> (*mut meshseq_sequence, Arc<meshseq::MeshSequence>) {
     let bar = BarShape {
@@ -27,21 +23,7 @@ fn bar_sequence() -> (*mut meshseq_sequence, Arc<meshseq::MeshSequence>) {
         ..BarShape::default()
     };
     let seq = bar.bending_sequence(4, 0.8).unwrap();
-    let tris: Vec<u32> = seq.connectivity().triangles().as_flattened().to_vec();
-    let pos: Vec<f64> = seq.positions().as_flattened().to_vec();
-    let mut out = ptr::null_mut();
-    let s = meshseq_sequence_new_f64(
-        seq.n_vertices(),
-        seq.n_triangles(),
-        seq.n_frames(),
-        tris.as_ptr(),
-        pos.as_ptr(),
-        ptr::null(),
-        ptr::null(),
-        &mut out,
-    );
-    assert_eq!(s, MESHSEQ_OK);
-    (out, Arc::new(seq))
+    (sequence_handle(&seq), Arc::new(seq))
 }
 
 fn new_laplacian(

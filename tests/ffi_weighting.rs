@@ -2,7 +2,6 @@
 //! round trip against the Rust side, shorter (older) structs keep the
 //! defaults, bad values are errors naming the field, the band accessors.
 
-use std::ffi::CStr;
 use std::mem::{MaybeUninit, offset_of, size_of};
 use std::ptr;
 use std::sync::Arc;
@@ -15,12 +14,9 @@ use meshseq::ffi::status::*;
 use meshseq::synthetic::BarShape;
 use meshseq::{Laplacian, LaplacianOptions, MeshSequence, Weighting};
 
-fn last_message() -> String {
-    // SAFETY: never NULL, valid until the next failing call on this thread.
-    unsafe { CStr::from_ptr(meshseq::ffi::meshseq_last_error_message()) }
-        .to_string_lossy()
-        .into_owned()
-}
+#[path = "common/ffi.rs"]
+mod ffi_common;
+use ffi_common::{last_message, sequence_handle};
 
 fn bar() -> (*mut meshseq_sequence, Arc<MeshSequence>) {
     let shape = BarShape {
@@ -29,21 +25,7 @@ fn bar() -> (*mut meshseq_sequence, Arc<MeshSequence>) {
         ..BarShape::default()
     };
     let seq = shape.bending_sequence(5, 1.0).unwrap();
-    let tris: Vec<u32> = seq.connectivity().triangles().as_flattened().to_vec();
-    let pos: Vec<f64> = seq.positions().as_flattened().to_vec();
-    let mut out = ptr::null_mut();
-    let s = meshseq_sequence_new_f64(
-        seq.n_vertices(),
-        seq.n_triangles(),
-        seq.n_frames(),
-        tris.as_ptr(),
-        pos.as_ptr(),
-        ptr::null(),
-        ptr::null(),
-        &mut out,
-    );
-    assert_eq!(s, MESHSEQ_OK);
-    (out, Arc::new(seq))
+    (sequence_handle(&seq), Arc::new(seq))
 }
 
 fn laplacian_defaults() -> meshseq_laplacian_options {
