@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{arg, meshseq_ok, small_bar};
+use common::{run_edit, small_bar};
 
 #[test]
 fn flags_override_the_edit_file() {
@@ -21,25 +21,9 @@ fn flags_override_the_edit_file() {
     let (seq_dir, edit_path) = (tmp.path().join("seq"), tmp.path().join("e.json"));
     let run = |out: &str, extra: &[&str]| -> (serde_json::Value, Vec<[f64; 3]>) {
         let out = tmp.path().join(out);
-        let mut args = vec![
-            "edit",
-            arg(&seq_dir),
-            "--edit",
-            arg(&edit_path),
-            "--out",
-            arg(&out),
-        ];
-        args.extend(extra);
-        meshseq_ok(&args);
-        let report =
-            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap())
-                .unwrap();
-        (
-            report,
-            meshseq::io::read_obj(&out.join("frame-000.obj"))
-                .unwrap()
-                .positions,
-        )
+        let report = run_edit(&seq_dir, &edit_path, &out, extra);
+        let frame0 = meshseq::io::read_obj(&out.join("frame-000.obj")).unwrap();
+        (report, frame0.positions)
     };
     let (anchored, frame0) = run("a", &[]);
     assert_eq!(anchored["options"]["beta"], 2.0);

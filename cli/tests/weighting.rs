@@ -5,7 +5,7 @@ mod common;
 
 use std::sync::Arc;
 
-use common::{Picture, TILE_BACKGROUND, arg, meshseq, meshseq_ok, small_bar};
+use common::{Picture, TILE_BACKGROUND, arg, meshseq, meshseq_ok, run_edit, small_bar};
 use meshseq::arap::{ArapOptions, ArapSession, KeyFrame};
 use meshseq::comparison::WeightingComparison;
 use meshseq::{Laplacian, LaplacianOptions, Weighting};
@@ -167,23 +167,9 @@ fn edit_uses_the_weighting() {
     std::fs::write(&edit_path, edit.to_string()).unwrap();
     let run = |name: &str, extra: &[&str]| {
         let out = tmp.path().join(name);
-        let mut args = vec![
-            "edit",
-            arg(&seq_dir),
-            "--edit",
-            arg(&edit_path),
-            "--out",
-            arg(&out),
-        ];
-        args.extend(extra);
-        meshseq_ok(&args);
-        let report: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap())
-                .unwrap();
-        let frame1 = meshseq::io::read_obj(&out.join("frame-001.obj"))
-            .unwrap()
-            .positions;
-        (report, frame1)
+        let report = run_edit(&seq_dir, &edit_path, &out, extra);
+        let frame1 = meshseq::io::read_obj(&out.join("frame-001.obj")).unwrap();
+        (report, frame1.positions)
     };
     let (dec, dec_frame) = run("dec", &[]);
     assert_eq!(dec["options"]["weighting"], "dec");

@@ -52,6 +52,15 @@ pub fn meshseq_ok(args: &[&str]) -> String {
 }
 
 /// `path` as `&str` for command lines.
+/// Runs `meshseq edit SEQ_DIR --edit EDIT --out OUT extra...` (it must
+/// succeed) and returns the report it wrote.
+pub fn run_edit(seq_dir: &Path, edit: &Path, out: &Path, extra: &[&str]) -> serde_json::Value {
+    let mut args = vec!["edit", arg(seq_dir), "--edit", arg(edit), "--out", arg(out)];
+    args.extend(extra);
+    meshseq_ok(&args);
+    serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap()
+}
+
 pub fn arg(path: &Path) -> &str {
     path.to_str().expect("UTF-8 temp path")
 }
