@@ -1212,8 +1212,11 @@ meshseq_status meshseq_laplacian_band(const struct meshseq_laplacian *laplacian,
  * Copies the diagonal block of L coupling frames k and k+d: L[(k,i),(k+d,i)], #V doubles
  * (d = 1 gives meshseq_laplacian_temporal_block()).
  *
- * @param interval First frame k, with k + offset < K.
- * @param offset   d, 1 <= d <= R (meshseq_laplacian_band()).
+ * @param laplacian The Laplacian (borrowed).
+ * @param interval  First frame k, with k + offset < K.
+ * @param offset    d, 1 <= d <= R (meshseq_laplacian_band()).
+ * @param out       Out: #V doubles, owned by the caller; nothing is written on failure.
+ * @param capacity  Capacity of `out` in doubles (>= V).
  * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (offset outside the band, or k + d >= K),
  *         MESHSEQ_ERR_BUFFER_TOO_SMALL or MESHSEQ_ERR_NULL_ARGUMENT.
  */
