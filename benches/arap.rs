@@ -22,9 +22,9 @@ use faer::sparse::linalg::cholesky::{
 };
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Conj, MatMut, Par, Side};
-use meshseq::arap::rotation::{Mat, best_rotation, identity, svd_rotation};
-use meshseq::arap::{ArapOptions, ArapSession, KeyFrame, cotangent_weights};
+use meshseq::bench_internals::{Mat, best_rotation, cotangent_weights, identity, svd_rotation};
 use meshseq::geometry::{Vec3, norm, sub};
+use meshseq::{ArapOptions, ArapSession, KeyFrame};
 use meshseq::{Laplacian, LaplacianOptions, MeshSequence, SequenceOptions};
 
 /// Deterministic pseudo-random numbers in [-1, 1).
@@ -266,7 +266,7 @@ fn baseline(seq: &MeshSequence, k0: usize, len: usize, whole: bool) -> f64 {
 
 fn static_arap_simplicial(
     frame: &[Vec3],
-    conn: &meshseq::connectivity::Connectivity,
+    conn: &meshseq::Connectivity,
     roi: &[u32],
     local: &[u32],
     handles: &[u32],

@@ -17,14 +17,14 @@ use std::process::Command;
 use std::sync::Arc;
 use std::time::Instant;
 
-use meshseq::factor::{Diagonal, Factor, FactorOptions, Ordering, SystemSpec};
-use meshseq::sparse::CsrMatrix;
+use meshseq::CsrMatrix;
+use meshseq::{Diagonal, Factor, FactorOptions, Ordering, SystemSpec};
 use meshseq::{MeshSequence, SequenceOptions};
 
 /// The system's stiffness and mass: the 3D+t operator of the sequence
 /// (beta 1, cotangent dual, default quadrature).
 fn operator(seq: &MeshSequence) -> (CsrMatrix, Vec<f64>) {
-    let op = meshseq::operator::Laplacian::new(Arc::new(seq.clone()), &Default::default())
+    let op = meshseq::Laplacian::new(Arc::new(seq.clone()), &Default::default())
         .expect("the operator of a shared sequence");
     (op.stiffness().clone(), op.mass().to_vec())
 }

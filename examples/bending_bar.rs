@@ -3,8 +3,8 @@
 //!
 //! Run with `cargo run --release --example bending_bar`.
 
+use meshseq::BarShape;
 use meshseq::geometry::{norm, sub};
-use meshseq::synthetic::BarShape;
 
 fn main() -> Result<(), meshseq::Error> {
     let bar = BarShape::default();

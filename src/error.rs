@@ -1,16 +1,16 @@
 //! The library's error type: a kind (what went wrong, stable) and a message
 //! (which face, which frame, which argument).
 
-use rayon::prelude::*;
 use std::fmt;
+use std::sync::Arc;
+
+use rayon::prelude::*;
 
 /// What went wrong. Each kind maps to exactly one C status code, so kinds are
 /// only ever added, never renumbered or merged.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum ErrorKind {
-    /// A required argument is missing (a NULL pointer at the C boundary).
-    NullArgument,
     /// An argument is outside its documented domain (a count, an option, a window).
     InvalidArgument,
     /// A size computation (`V*K*3`, `3*F`, ...) overflows `usize`.
@@ -47,8 +47,6 @@ pub enum ErrorKind {
     NotPositiveDefinite,
     /// An array has the wrong length for the object it is used with.
     DimensionMismatch,
-    /// A caller-provided buffer is too small.
-    BufferTooSmall,
     /// A file could not be read or written.
     Io,
     /// A file is malformed.
@@ -61,11 +59,13 @@ pub enum ErrorKind {
     Unanchored,
 }
 
-/// An error with a message naming the culprit.
-#[derive(Debug, Clone, PartialEq)]
+/// An error with a message naming the culprit, and for [`ErrorKind::Io`]
+/// the operating system's error as its [`source`](std::error::Error::source).
+#[derive(Debug, Clone)]
 pub struct Error {
     kind: ErrorKind,
     message: String,
+    source: Option<Arc<std::io::Error>>,
 }
 
 impl Error {
@@ -74,6 +74,17 @@ impl Error {
         Error {
             kind,
             message: message.into(),
+            source: None,
+        }
+    }
+
+    /// An [`ErrorKind::Io`] error on `path` caused by `cause` (its source);
+    /// the message is `"{path}: {cause}"`.
+    pub fn io(path: &std::path::Path, cause: std::io::Error) -> Self {
+        Error {
+            kind: ErrorKind::Io,
+            message: format!("{}: {cause}", path.display()),
+            source: Some(Arc::new(cause)),
         }
     }
 
@@ -99,7 +110,21 @@ impl fmt::Display for Error {
     }
 }
 
-impl std::error::Error for Error {}
+/// Errors are equal when their kinds and messages are (the I/O cause, if
+/// any, is part of the message).
+impl PartialEq for Error {
+    fn eq(&self, other: &Self) -> bool {
+        self.kind == other.kind && self.message == other.message
+    }
+}
+
+impl std::error::Error for Error {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        self.source
+            .as_deref()
+            .map(|e| e as &(dyn std::error::Error + 'static))
+    }
+}
 
 impl From<std::collections::TryReserveError> for Error {
     fn from(e: std::collections::TryReserveError) -> Self {

@@ -77,20 +77,16 @@ pub fn parse_obj(text: &str, name: &str) -> Result<ObjMesh> {
 
 /// Reads one OBJ file.
 pub fn read_obj(path: &Path) -> Result<ObjMesh> {
-    let text = fs::read_to_string(path)
-        .map_err(|e| Error::new(ErrorKind::Io, format!("{}: {e}", path.display())))?;
+    let text = fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     parse_obj(&text, &path.display().to_string())
 }
 
 /// The `.obj` files of `dir`, sorted by file name.
 pub fn frame_files(dir: &Path) -> Result<Vec<PathBuf>> {
-    let entries = fs::read_dir(dir)
-        .map_err(|e| Error::new(ErrorKind::Io, format!("{}: {e}", dir.display())))?;
+    let entries = fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
     let mut files = Vec::new();
     for entry in entries {
-        let path = entry
-            .map_err(|e| Error::new(ErrorKind::Io, format!("{}: {e}", dir.display())))?
-            .path();
+        let path = entry.map_err(|e| Error::io(dir, e))?.path();
         let is_obj = path
             .extension()
             .is_some_and(|x| x.eq_ignore_ascii_case("obj"));

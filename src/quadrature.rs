@@ -17,9 +17,6 @@ pub const MAX_NODES: usize = 16;
 /// Deepest bisection level of the adaptive rule (the starting interval is level 0).
 pub const MAX_DEPTH: u32 = 30;
 
-/// Default tolerance of [`Quadrature::Adaptive`].
-pub const DEFAULT_TOLERANCE: f64 = 1e-10;
-
 /// How the time integrals over each half interval are computed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Quadrature {
@@ -40,12 +37,15 @@ pub enum Quadrature {
 impl Default for Quadrature {
     fn default() -> Self {
         Quadrature::Adaptive {
-            tol: DEFAULT_TOLERANCE,
+            tol: Quadrature::DEFAULT_TOLERANCE,
         }
     }
 }
 
 impl Quadrature {
+    /// Default tolerance of [`Quadrature::Adaptive`].
+    pub const DEFAULT_TOLERANCE: f64 = 1e-10;
+
     /// Checks the parameters: a finite `tol > 0`, or `1 <= nodes <= 16`.
     pub fn validate(&self) -> Result<()> {
         match *self {
@@ -74,22 +74,14 @@ pub struct GaussLegendre {
 }
 
 impl GaussLegendre {
-    /// Number of nodes.
-    pub fn len(&self) -> usize {
-        self.n
-    }
-
-    /// Whether the rule has no node (never: rules have 1..=16 nodes).
-    pub fn is_empty(&self) -> bool {
-        self.n == 0
-    }
-
     /// The `n` nodes in `(-1, 1)`, increasing.
+    #[cfg(test)]
     pub fn nodes(&self) -> &[f64] {
         &self.nodes[..self.n]
     }
 
     /// The `n` positive weights (summing to 2).
+    #[cfg(test)]
     pub fn weights(&self) -> &[f64] {
         &self.weights[..self.n]
     }
@@ -286,8 +278,10 @@ fn rule<const M: usize, const N: usize>(f: &impl Integrand<N>, a: f64, b: f64) -
 }
 
 /// A closure returning [`Sample`]s as an [`Integrand`].
+#[cfg(test)]
 struct SampleFn<'a, F>(&'a F);
 
+#[cfg(test)]
 impl<F: Fn(f64) -> Sample<N>, const N: usize> Integrand<N> for SampleFn<'_, F> {
     fn value(&self, x: f64) -> [f64; N] {
         (self.0)(x).value
@@ -299,6 +293,7 @@ impl<F: Fn(f64) -> Sample<N>, const N: usize> Integrand<N> for SampleFn<'_, F> {
 
 /// Adaptive Gauss–Legendre of SPEC §3.4 on `[a, b]` for `N` components at once,
 /// `f` giving values and envelopes together (see [`adaptive_integrand`]).
+#[cfg(test)]
 pub fn adaptive<const N: usize>(
     f: &impl Fn(f64) -> Sample<N>,
     a: f64,

@@ -201,6 +201,29 @@ impl MeshSequence {
         geometry::norm(geometry::sub(hi, lo))
     }
 
+    /// The mean length of the mesh edges over all edges of all frames (the
+    /// model's length unit: noise levels and relative parameters are given in
+    /// it). Summed frame by frame in a fixed order, so it does not depend on
+    /// the thread count.
+    pub fn mean_edge_length(&self) -> f64 {
+        let edges = self.connectivity.edges();
+        let total: f64 = (0..self.n_frames)
+            .map(|k| {
+                let p = self.frame(k);
+                edges
+                    .iter()
+                    .map(|&[i, j]| geometry::norm(geometry::sub(p[i as usize], p[j as usize])))
+                    .sum::<f64>()
+            })
+            .sum();
+        total / (edges.len() * self.n_frames) as f64
+    }
+
+    /// The mean frame interval `(t[K-1] - t[0]) / (K-1)` (the time unit).
+    pub fn mean_frame_interval(&self) -> f64 {
+        (self.times[self.n_frames - 1] - self.times[0]) / (self.n_frames - 1) as f64
+    }
+
     /// A copy of this sequence with other positions (same connectivity, same times).
     pub fn with_positions(&self, positions: Vec<Vec3>, options: SequenceOptions) -> Result<Self> {
         Self::with_connectivity(

@@ -5,9 +5,9 @@ mod common;
 
 use std::sync::Arc;
 
-use meshseq::arap::{ArapOptions, ArapSession, ArapStats, KeyFrame, TimeMode};
+use meshseq::BarShape;
 use meshseq::geometry::{Vec3, norm, sub};
-use meshseq::synthetic::BarShape;
+use meshseq::{ArapOptions, ArapSession, ArapStats, KeyFrame, TimeMode};
 use meshseq::{ErrorKind, MeshSequence};
 
 /// The bar of the Fig. 3 experiment and its rest sequence of `k` copies.
@@ -419,7 +419,7 @@ fn cancel_keeps_the_session_usable_and_unanchored_is_an_error() {
     let (_, seq) = bar(5);
     let mut s = fig3_session(&seq, ArapOptions::default(), 0.3);
     let mut calls = 0;
-    let mut cancel = |_: meshseq::arap::Progress| {
+    let mut cancel = |_: meshseq::Progress| {
         calls += 1;
         calls < 3
     };

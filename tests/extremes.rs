@@ -3,9 +3,9 @@
 
 use std::sync::Arc;
 
-use meshseq::operator::{Laplacian, LaplacianOptions};
-use meshseq::synthetic::BarShape;
+use meshseq::BarShape;
 use meshseq::{ErrorKind, MeshSequence};
+use meshseq::{Laplacian, LaplacianOptions};
 
 fn all_finite(lap: &Laplacian) -> bool {
     [lap.stiffness(), lap.symmetric(), lap.unsymmetric()]
@@ -80,10 +80,10 @@ fn beta_beyond_the_representable_range_is_a_named_error() {
 
 mod common;
 
-use meshseq::arap::{ArapOptions, ArapSession, KeyFrame};
-use meshseq::factor::{Diagonal, Factor, FactorOptions, SystemSpec};
 use meshseq::geometry::Vec3;
+use meshseq::{ArapOptions, ArapSession, KeyFrame};
 use meshseq::{DegeneratePolicy, SequenceOptions};
+use meshseq::{Diagonal, Factor, FactorOptions, SystemSpec};
 
 fn small_bar() -> BarShape {
     BarShape {

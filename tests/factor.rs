@@ -7,8 +7,8 @@ mod spacetime;
 
 use std::sync::Arc;
 
-use meshseq::factor::{Diagonal, Factor, FactorOptions, Ordering, SystemSpec};
-use meshseq::synthetic::BarShape;
+use meshseq::BarShape;
+use meshseq::{Diagonal, Factor, FactorOptions, Ordering, SystemSpec};
 use meshseq::{ErrorKind, MeshSequence};
 use spacetime::{SpaceTime, space_time};
 
@@ -550,7 +550,7 @@ fn an_indefinite_matrix_is_an_error() {
     let st = space_time(&bar(3), None);
     // S positive semi-definite instead of negative: A = M + W is indefinite.
     let flipped: Vec<f64> = st.stiffness.values().iter().map(|x| -x).collect();
-    let s = meshseq::sparse::CsrMatrix::new(st.stiffness.pattern().clone(), flipped).unwrap();
+    let s = meshseq::CsrMatrix::new(st.stiffness.pattern().clone(), flipped).unwrap();
     let spec = SystemSpec {
         stiffness: &s,
         ..spec(&st, 1.0, Diagonal::None)
@@ -725,7 +725,7 @@ fn bad_arguments_are_invalid_argument_errors() {
     let mut vals = st.stiffness.values().to_vec();
     let p = st.stiffness.pattern().position(0, 1).unwrap();
     vals[p] += 0.5;
-    let s = meshseq::sparse::CsrMatrix::new(st.stiffness.pattern().clone(), vals).unwrap();
+    let s = meshseq::CsrMatrix::new(st.stiffness.pattern().clone(), vals).unwrap();
     expect(
         Factor::new(
             &SystemSpec {
@@ -757,9 +757,8 @@ fn an_empty_free_set_solves_nothing() {
 #[test]
 fn the_failing_pivot_is_named_exactly() {
     // A = diag(1, 2, -1, 1): the third unknown (index 2) is the first bad pivot.
-    let p =
-        meshseq::sparse::SparsityPattern::new(4, vec![0, 1, 2, 3, 4], vec![0, 1, 2, 3]).unwrap();
-    let s = meshseq::sparse::CsrMatrix::new(Arc::new(p), vec![-1.0, -2.0, 1.0, -1.0]).unwrap();
+    let p = meshseq::SparsityPattern::new(4, vec![0, 1, 2, 3, 4], vec![0, 1, 2, 3]).unwrap();
+    let s = meshseq::CsrMatrix::new(Arc::new(p), vec![-1.0, -2.0, 1.0, -1.0]).unwrap();
     let mass = [0.0; 4];
     for supernodal in [true, false] {
         for ordering in [Ordering::Metis, Ordering::Amd] {

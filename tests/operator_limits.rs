@@ -8,8 +8,8 @@ mod operator_support;
 
 use std::sync::Arc;
 
+use meshseq::BarShape;
 use meshseq::geometry::{Vec3, add, norm, scale, sub};
-use meshseq::synthetic::BarShape;
 use meshseq::{Laplacian, LaplacianOptions, MeshSequence};
 use operator_support::{block_offdiagonal, frame, normalised_cotangent, rel_err, with_frames};
 

@@ -1,17 +1,14 @@
-//! SPEC §3.4 and §4.1 item 6: the quadrature on real data. The adaptive rule
-//! against a much finer reference, the fixed 4-node mode's error (printed for
-//! the record), and the barycentric closed form against adaptive quadrature.
+//! SPEC §3.4: the quadrature on real data. The adaptive rule against a much
+//! finer reference and the fixed 4-node mode's error (printed for the
+//! record). (§4.1 item 6, the barycentric closed form against adaptive
+//! quadrature, is a unit test of the library's `duals::segment_integral`.)
 
 mod common;
 mod operator_support;
 
-use std::sync::Arc;
-
-use meshseq::duals::segment_length_integral;
 use meshseq::geometry::{Vec3, cross, dot, norm};
-use meshseq::quadrature::{self, Sample};
 use meshseq::{Laplacian, LaplacianOptions, MeshSequence, Quadrature, SpatialDual};
-use operator_support::{Rng, rel_err};
+use operator_support::{gauss_legendre, integrate, rel_err};
 use rayon::prelude::*;
 
 fn with_quadrature(q: Quadrature, dual: SpatialDual) -> LaplacianOptions {
@@ -57,9 +54,9 @@ fn reference_half(q0: [Vec3; 3], q1: [Vec3; 3], l0: f64, l1: f64) -> [f64; 4] {
             terms,
         ]
     };
-    let g = quadrature::gauss_legendre(16);
+    let g = gauss_legendre(16);
     fn refine(
-        g: &quadrature::GaussLegendre,
+        g: &(Vec<f64>, Vec<f64>),
         f: &impl Fn(f64) -> [f64; 8],
         a: f64,
         b: f64,
@@ -67,7 +64,7 @@ fn reference_half(q0: [Vec3; 3], q1: [Vec3; 3], l0: f64, l1: f64) -> [f64; 4] {
         depth: u32,
     ) -> [f64; 4] {
         let m = 0.5 * (a + b);
-        let (left, right) = (g.integrate(f, a, m), g.integrate(f, m, b));
+        let (left, right) = (integrate(g, f, a, m), integrate(g, f, m, b));
         let fine: [f64; 4] = [0, 1, 2, 3].map(|c| left[c] + right[c]);
         // Rounding floor: 100 eps times the integral of the terms' scale over the piece.
         let ok = (0..4).all(|c| {
@@ -87,7 +84,7 @@ fn reference_half(q0: [Vec3; 3], q1: [Vec3; 3], l0: f64, l1: f64) -> [f64; 4] {
         );
         [0, 1, 2, 3].map(|c| l[c] + r[c])
     }
-    refine(g, &f, l0, l1, g.integrate(&f, l0, l1), 0)
+    refine(&g, &f, l0, l1, integrate(&g, &f, l0, l1), 0)
 }
 
 /// Reference mass and cotangent weights of `seq` (beta = 1) from [`reference_half`].
@@ -174,102 +171,6 @@ fn adaptive_rule_matches_a_fine_reference_on_real_data() {
             );
             // The adaptive rule is the accurate one; the fixed mode is documented as approximate.
             assert!(a[0] <= f4[0] && a[1] <= f4[1]);
-        }
-    }
-}
-
-/// `int_{l0}^{l1} |a + lambda d|` by the adaptive rule at 1e-14, split at lambda*.
-fn adaptive_length(a: Vec3, d: Vec3, l0: f64, l1: f64) -> f64 {
-    let f = |l: f64| {
-        let s = norm([a[0] + l * d[0], a[1] + l * d[1], a[2] + l * d[2]]);
-        Sample {
-            value: [s],
-            envelope: [s],
-        }
-    };
-    let dd = dot(d, d);
-    let star = if dd > 0.0 { -dot(a, d) / dd } else { l0 };
-    let pieces = if star > l0 && star < l1 {
-        vec![(l0, star), (star, l1)]
-    } else {
-        vec![(l0, l1)]
-    };
-    pieces
-        .iter()
-        .map(|&(x, y)| quadrature::adaptive(&f, x, y, 1e-14).unwrap().value[0])
-        .sum()
-}
-
-fn check_closed_form(a: Vec3, d: Vec3, worst: &mut f64) {
-    for (l0, l1) in [(0.0, 0.5), (0.5, 1.0)] {
-        let (closed, quad) = (
-            segment_length_integral(a, d, l0, l1),
-            adaptive_length(a, d, l0, l1),
-        );
-        let e = ((closed - quad) / quad).abs();
-        *worst = worst.max(e);
-        assert!(
-            e <= 1e-12,
-            "a={a:?} d={d:?} [{l0},{l1}]: {closed} vs {quad}"
-        );
-    }
-}
-
-#[test]
-fn barycentric_closed_form_matches_adaptive_quadrature() {
-    let mut worst = 0.0;
-    // Random segments, including nearly static ones (d -> 0) and ones passing
-    // close to the origin (c -> 0).
-    let mut rng = Rng::new(5);
-    for case in 0..3000 {
-        let a = rng.vec3();
-        let d = match case % 3 {
-            0 => rng.vec3(),
-            1 => {
-                let s = 10f64.powi(-(rng.next() * 12.0) as i32);
-                let r = rng.vec3();
-                [s * r[0], s * r[1], s * r[2]]
-            }
-            _ => {
-                // Passes within c of the origin at lambda* in (0, 1).
-                let star = rng.next();
-                // Down to 1e-6: closer passes need more than 30 bisections at 1e-14
-                // for the reference (c = 0 itself is an exact case, unit-tested).
-                let c = 10f64.powi(-(rng.next() * 7.0) as i32);
-                let r = rng.vec3();
-                [
-                    -(a[0] + c * r[0]) / star,
-                    -(a[1] + c * r[1]) / star,
-                    -(a[2] + c * r[2]) / star,
-                ]
-            }
-        };
-        check_closed_form(a, d, &mut worst);
-    }
-    // Every centroid segment of three real sequences (first 3 frames).
-    for name in common::SEQUENCES {
-        let Some(seq) = common::load_frames(name, 3) else {
-            break;
-        };
-        for_each_segment(&seq, |a, d| check_closed_form(a, d, &mut worst));
-    }
-    eprintln!("barycentric closed form vs adaptive 1e-14: worst relative difference {worst:.1e}");
-}
-
-fn for_each_segment(seq: &Arc<MeshSequence>, mut f: impl FnMut(Vec3, Vec3)) {
-    let seg = |q: [Vec3; 3], c: usize| {
-        [0, 1, 2].map(|x| (2.0 * q[c][x] - q[(c + 1) % 3][x] - q[(c + 2) % 3][x]) / 6.0)
-    };
-    for k in 0..seq.n_frames() - 1 {
-        for t in seq.connectivity().triangles() {
-            let (q0, q1) = (
-                t.map(|v| seq.frame(k)[v as usize]),
-                t.map(|v| seq.frame(k + 1)[v as usize]),
-            );
-            for c in 0..3 {
-                let (a, b) = (seg(q0, c), seg(q1, c));
-                f(a, [b[0] - a[0], b[1] - a[1], b[2] - a[2]]);
-            }
         }
     }
 }

@@ -6,7 +6,7 @@ mod operator_support;
 
 use std::sync::Arc;
 
-use meshseq::synthetic::BarShape;
+use meshseq::BarShape;
 use meshseq::{Laplacian, LaplacianOptions, MeshSequence, SpatialDual};
 use operator_support::{
     barycentric_areas, block_offdiagonal, cotangent_weights, frame, normalised_cotangent, rel_err,

@@ -8,8 +8,8 @@ mod operator_support;
 
 use std::sync::Arc;
 
+use meshseq::BarShape;
 use meshseq::geometry::{Vec3, add, cross, dot, norm, sub};
-use meshseq::synthetic::BarShape;
 use meshseq::{
     DegeneratePolicy, ErrorKind, Laplacian, LaplacianOptions, MeshSequence, Quadrature,
     SequenceOptions, SpatialDual,
@@ -155,7 +155,7 @@ fn pattern_is_reused_across_options() {
     assert_eq!(b.stiffness(), c.stiffness());
     assert_eq!(
         **a.pattern(),
-        *meshseq::operator::space_time_pattern(a.sequence().connectivity(), 4, 1).unwrap()
+        *meshseq::space_time_pattern(a.sequence().connectivity(), 4, 1).unwrap()
     );
 }
 

@@ -3,7 +3,7 @@
 mod common;
 
 use meshseq::ErrorKind;
-use meshseq::sequence::{DegeneratePolicy, MeshSequence, SequenceOptions};
+use meshseq::{DegeneratePolicy, MeshSequence, SequenceOptions};
 
 fn strip() -> (Vec<[u32; 3]>, Vec<[f64; 3]>) {
     // Two triangles sharing edge (1,2).
@@ -171,4 +171,40 @@ fn bounding_box_covers_all_frames() {
     )
     .unwrap();
     assert_eq!(seq.bounding_box(), ([0.0, 0.0, -1.0], [4.0, 1.0, 0.0]));
+}
+
+#[test]
+fn mean_edge_length_and_frame_interval_are_the_model_units() {
+    // The strip's 5 edges: four of length 1 and the diagonal sqrt(2); the
+    // second frame is the first scaled by 3, at times 0.5 and 2.
+    let (tris, p0) = strip();
+    let p1: Vec<[f64; 3]> = p0.iter().map(|p| p.map(|x| 3.0 * x)).collect();
+    let seq = MeshSequence::new(
+        4,
+        tris,
+        two_frames(&p0, &p1),
+        Some(vec![0.5, 2.0]),
+        SequenceOptions::default(),
+    )
+    .unwrap();
+    let one_frame = (4.0 + 2f64.sqrt()) / 5.0;
+    assert!((seq.mean_edge_length() - 2.0 * one_frame).abs() < 1e-15);
+    assert_eq!(seq.mean_frame_interval(), 1.5);
+}
+
+#[test]
+fn an_unreadable_file_is_an_io_error_with_its_cause_as_source() {
+    use std::error::Error as _;
+    let missing = std::path::Path::new("no/such/dir/frame-000.obj");
+    let err = meshseq::io::read_obj(missing).unwrap_err();
+    assert_eq!(err.kind(), ErrorKind::Io);
+    assert!(err.message().contains("no/such/dir"), "{err}");
+    let cause = err
+        .source()
+        .and_then(|s| s.downcast_ref::<std::io::Error>())
+        .expect("the I/O error is the source");
+    assert_eq!(cause.kind(), std::io::ErrorKind::NotFound);
+    // Errors made without a cause have none.
+    let plain = meshseq::Error::invalid_argument("x");
+    assert!(plain.source().is_none());
 }

@@ -5,11 +5,9 @@ mod common;
 
 use std::sync::Arc;
 
-use meshseq::arap::{
-    ArapOptions, ArapSession, FrameEditOptions, FrameEditor, KeyFrame, KeyFrameMethod,
-};
+use meshseq::BarShape;
 use meshseq::geometry::{Vec3, cross, dot, norm, sub};
-use meshseq::synthetic::BarShape;
+use meshseq::{ArapOptions, ArapSession, FrameEditOptions, FrameEditor, KeyFrame, KeyFrameMethod};
 use meshseq::{ErrorKind, MeshSequence};
 
 /// A bar frame, its bottom 15% fixed and its top 15% moved by `shift` in x.

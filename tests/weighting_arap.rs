@@ -2,8 +2,8 @@
 //! weights and graph, unedited sequences kept, edits with each weighting, a
 //! session's weighting fixed, refused parameters.
 
-use meshseq::arap::{ArapOptions, ArapSession, ArapWeights, KeyFrame};
 use meshseq::geometry::{Vec3, norm, sub};
+use meshseq::{ArapOptions, ArapSession, ArapWeights, KeyFrame};
 use meshseq::{ErrorKind, Laplacian, MeshSequence, Weighting};
 
 #[path = "common/weighting.rs"]

@@ -4,8 +4,8 @@
 
 use std::sync::Arc;
 
-use meshseq::operator::space_time_pattern;
-use meshseq::weighting::{DEFAULT_GAUSSIAN_RADIUS, DEFAULT_GAUSSIAN_SIGMA, TemporalBand};
+use meshseq::space_time_pattern;
+use meshseq::{DEFAULT_GAUSSIAN_RADIUS, DEFAULT_GAUSSIAN_SIGMA, TemporalBand};
 use meshseq::{ErrorKind, Laplacian, LaplacianOptions, MeshSequence, Weighting};
 
 #[path = "common/weighting.rs"]

@@ -6,8 +6,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use meshseq::MeshSequence;
-use meshseq::arap::{ArapOptions, ArapSession, ArapStats, KeyFrame};
 use meshseq::geometry::Vec3;
+use meshseq::{ArapOptions, ArapSession, ArapStats, KeyFrame};
 
 use crate::error::{CliError, CliResult};
 use crate::progress::IterationBar;

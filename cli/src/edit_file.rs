@@ -25,8 +25,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use meshseq::MeshSequence;
-use meshseq::arap::{DEFAULT_SR_ALPHA, KeyFrame, KeyFrameMethod, TimeMode};
 use meshseq::geometry::Vec3;
+use meshseq::{DEFAULT_SR_ALPHA, KeyFrame, KeyFrameMethod, TimeMode};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{CliError, CliResult, io_error};

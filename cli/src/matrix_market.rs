@@ -6,7 +6,7 @@
 
 use std::io::{self, Write};
 
-use meshseq::sparse::CsrMatrix;
+use meshseq::CsrMatrix;
 
 /// Which triangle of a matrix goes in the file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -4,7 +4,7 @@
 use std::io::IsTerminal;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use meshseq::arap::Progress;
+use meshseq::Progress;
 
 /// A bar over the iteration limit; hidden unless stderr is a terminal.
 pub struct IterationBar {

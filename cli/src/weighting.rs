@@ -2,7 +2,7 @@
 //! [`Weighting`], and the names the tool prints for them.
 
 use meshseq::Weighting;
-use meshseq::weighting::{DEFAULT_GAUSSIAN_RADIUS, DEFAULT_GAUSSIAN_SIGMA};
+use meshseq::{DEFAULT_GAUSSIAN_RADIUS, DEFAULT_GAUSSIAN_SIGMA};
 
 use crate::cli::{WeightingArg, WeightingArgs};
 use crate::error::{CliError, CliResult};

@@ -7,8 +7,8 @@ mod common;
 use std::sync::Arc;
 
 use common::{HANDLE, Picture, TILE_BACKGROUND, arg, data_dir, files_below, meshseq_ok};
-use meshseq::arap::{ArapOptions, ArapSession, KeyFrame};
 use meshseq::geometry::{Vec3, norm, sub};
+use meshseq::{ArapOptions, ArapSession, KeyFrame};
 use meshseq::{MeshSequence, SequenceOptions};
 
 const KEY: usize = 10;

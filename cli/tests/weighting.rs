@@ -6,9 +6,9 @@ mod common;
 use std::sync::Arc;
 
 use common::{Picture, TILE_BACKGROUND, arg, meshseq, meshseq_ok, run_edit, small_bar};
-use meshseq::arap::{ArapOptions, ArapSession, KeyFrame};
-use meshseq::comparison::WeightingComparison;
+use meshseq::{ArapOptions, ArapSession, KeyFrame};
 use meshseq::{Laplacian, LaplacianOptions, Weighting};
+use meshseq_cli::experiments::weighting_comparison::WeightingComparison;
 
 /// The entries of a Matrix Market coordinate file, 0-based, and its declared count.
 fn coordinate_entries(path: &std::path::Path) -> (usize, Vec<(usize, usize, f64)>) {

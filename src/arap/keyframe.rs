@@ -13,13 +13,14 @@
 
 use std::sync::Arc;
 
+use super::defaults::{
+    DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_RELATIVE_TOLERANCE, DEFAULT_SR_ALPHA,
+};
+use super::graph::Graph;
+use super::progress::{ArapStats, Progress};
 use super::region::Region;
 use super::rotation_smoothness::RotationSmoothness;
-use super::solver::{Graph, Prepared, SolveInput, solve};
-use super::{
-    ArapStats, DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_RELATIVE_TOLERANCE,
-    DEFAULT_SR_ALPHA, Progress,
-};
+use super::solver::{Prepared, SolveInput, solve};
 use crate::connectivity::Connectivity;
 use crate::error::{Error, ErrorKind, Result};
 use crate::geometry::{self, Vec3};

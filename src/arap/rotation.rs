@@ -28,12 +28,6 @@
 /// A square matrix as `N` rows of `N` entries (row-major): `m[r][c]`.
 pub type Mat<const N: usize> = [[f64; N]; N];
 
-/// A 3x3 matrix, row-major.
-pub type Mat3 = Mat<3>;
-
-/// A 4x4 matrix, row-major.
-pub type Mat4 = Mat<4>;
-
 /// Columns are orthogonal when `|a_i . a_j| <= ORTHOGONALITY * |a_i| |a_j|`.
 /// A few ulps: the fitted rotation is then accurate to rounding.
 const ORTHOGONALITY: f64 = 4.0 * f64::EPSILON;
@@ -63,18 +57,6 @@ pub fn identity<const N: usize>() -> Mat<N> {
         row[r] = 1.0;
     }
     m
-}
-
-/// The best rotation for a 3x3 covariance `s` (row-major); `warm` as in
-/// [`best_rotation`].
-pub fn best_rotation3(s: &Mat3, warm: &mut Mat3) -> Mat3 {
-    best_rotation(s, warm)
-}
-
-/// The best rotation for a 4x4 covariance `s` (row-major); `warm` as in
-/// [`best_rotation`].
-pub fn best_rotation4(s: &Mat4, warm: &mut Mat4) -> Mat4 {
-    best_rotation(s, warm)
 }
 
 /// The rotation `R` (row-major, SO(N)) maximising `tr(R s)` for a covariance
@@ -410,17 +392,17 @@ mod tests {
     #[test]
     fn reflections_are_fixed() {
         // A pure reflection: the best rotation flips the smallest direction.
-        let mut s: Mat4 = identity();
+        let mut s: Mat<4> = identity();
         s[3][3] = -0.5;
-        let r = best_rotation4(&s, &mut identity());
+        let r = best_rotation(&s, &mut identity());
         assert_rotation(&r);
         assert!(max_diff(&r, &identity()) < 1e-15, "{r:?}");
-        let mut s3: Mat3 = identity();
+        let mut s3: Mat<3> = identity();
         s3[0][0] = -1.0;
         s3[1][1] = 2.0;
         s3[2][2] = 3.0;
         // Flipping the smallest singular value (1, on the x axis) gives I.
-        let r3 = best_rotation3(&s3, &mut identity());
+        let r3 = best_rotation(&s3, &mut identity());
         assert!(max_diff(&r3, &identity()) < 1e-15, "{r3:?}");
     }
 
@@ -429,9 +411,9 @@ mod tests {
         let mut g = Lcg(7);
         for _ in 0..500 {
             // Rank N-1 (a planar one-ring): the best rotation is still unique.
-            let x: Mat4 = g.mat();
-            let y: Mat4 = g.mat();
-            let mut s: Mat4 = [[0.0; 4]; 4];
+            let x: Mat<4> = g.mat();
+            let y: Mat<4> = g.mat();
+            let mut s: Mat<4> = [[0.0; 4]; 4];
             for k in 0..3 {
                 for r in 0..4 {
                     for c in 0..4 {
@@ -439,35 +421,35 @@ mod tests {
                     }
                 }
             }
-            let r = best_rotation4(&s, &mut identity());
+            let r = best_rotation(&s, &mut identity());
             assert_rotation(&r);
             let reference = svd_rotation(&s);
             let tol = 1e-10 * condition(&s);
             assert!(max_diff(&r, &reference) < tol, "{r:?} vs {reference:?}");
             assert_optimal(&r, &s);
             // Rank 1: not unique, but optimal.
-            let mut s1: Mat4 = [[0.0; 4]; 4];
+            let mut s1: Mat<4> = [[0.0; 4]; 4];
             for r in 0..4 {
                 for c in 0..4 {
                     s1[r][c] = x[0][r] * y[0][c];
                 }
             }
-            let r1 = best_rotation4(&s1, &mut identity());
+            let r1 = best_rotation(&s1, &mut identity());
             assert_rotation(&r1);
             let t_ref = trace_rs(&svd_rotation(&s1), &s1);
             assert!((trace_rs(&r1, &s1) - t_ref).abs() < 1e-12 * t_ref.abs().max(1.0));
         }
         // Zero covariance: identity.
-        assert_eq!(best_rotation4(&[[0.0; 4]; 4], &mut identity()), identity());
+        assert_eq!(best_rotation(&[[0.0; 4]; 4], &mut identity()), identity());
     }
 
     #[test]
     fn warm_start_gives_the_same_rotation() {
         let mut g = Lcg(11);
         for _ in 0..500 {
-            let s: Mat4 = g.mat();
+            let s: Mat<4> = g.mat();
             let mut warm = identity();
-            let cold = best_rotation4(&s, &mut warm);
+            let cold = best_rotation(&s, &mut warm);
             // Perturb S slightly and refit from the previous V, as ARAP does.
             let mut s2 = s;
             for row in s2.iter_mut() {
@@ -475,8 +457,8 @@ mod tests {
                     *x += 1e-3 * g.next();
                 }
             }
-            let warm_fit = best_rotation4(&s2, &mut warm);
-            let cold_fit = best_rotation4(&s2, &mut identity());
+            let warm_fit = best_rotation(&s2, &mut warm);
+            let cold_fit = best_rotation(&s2, &mut identity());
             let tol = 1e-13 * condition(&s2);
             assert!(max_diff(&warm_fit, &cold_fit) < tol);
             assert_optimal(&warm_fit, &s2);
@@ -487,9 +469,9 @@ mod tests {
     #[test]
     fn same_input_same_bits() {
         let mut g = Lcg(5);
-        let s: Mat4 = g.mat();
-        let a = best_rotation4(&s, &mut identity());
-        let b = best_rotation4(&s, &mut identity());
+        let s: Mat<4> = g.mat();
+        let a = best_rotation(&s, &mut identity());
+        let b = best_rotation(&s, &mut identity());
         assert_eq!(a, b);
     }
 }

@@ -13,9 +13,9 @@
 //! previous iteration (Jacobi), so the result does not depend on the order
 //! or the thread count.
 
+use super::graph::Graph;
 use super::region::Region;
 use super::rotation::Mat;
-use super::solver::Graph;
 use crate::connectivity::Connectivity;
 use crate::geometry::{self, Vec3};
 

@@ -10,13 +10,13 @@
 use std::sync::Arc;
 use std::time::Instant;
 
+use super::defaults::{DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_RELATIVE_TOLERANCE};
+use super::graph::Graph;
 use super::keyframe::{FrameEditOptions, FrameEditor, KeyFrameMethod, check_tolerance};
+use super::progress::{ArapStats, Progress};
 use super::region::Region;
-use super::solver::{Graph, Prepared, SolveInput, solve};
+use super::solver::{Prepared, SolveInput, solve};
 use super::weights::ArapWeights;
-use super::{
-    ArapStats, DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_RELATIVE_TOLERANCE, Progress,
-};
 use crate::error::{Error, ErrorKind, Result};
 use crate::geometry::Vec3;
 use crate::operator::{Laplacian, LaplacianOptions};

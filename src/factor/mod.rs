@@ -13,6 +13,7 @@
 //! the permutation is applied once per analysis, not per numeric
 //! factorisation, and the pivot check below can read the permuted diagonal.
 
+mod metis;
 mod ordering;
 mod solve;
 mod system;

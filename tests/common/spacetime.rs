@@ -7,7 +7,7 @@
 //! each frame's barycentric vertex area.
 //!
 //! It is shared by `tests/factor.rs` and `benches/factor.rs`; once the real
-//! operator exists, `meshseq::operator::Laplacian::new(seq, &opts)?` gives
+//! operator exists, `meshseq::Laplacian::new(seq, &opts)?` gives
 //! the same two arrays through `.stiffness()` and `.mass()`.
 #![allow(dead_code)]
 
@@ -15,7 +15,7 @@ use std::sync::Arc;
 
 use meshseq::MeshSequence;
 use meshseq::geometry::{Vec3, cross, dot, norm, sub};
-use meshseq::sparse::{CsrMatrix, SparsityPattern};
+use meshseq::{CsrMatrix, SparsityPattern};
 
 /// Stiffness `W` (`VK x VK`, negative semi-definite) and mass (`VK` entries).
 pub struct SpaceTime {

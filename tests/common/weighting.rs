@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use meshseq::synthetic::{BarShape, BarTessellation};
+use meshseq::{BarShape, BarTessellation};
 use meshseq::{LaplacianOptions, MeshSequence, Weighting};
 
 /// A small bar whose cells are graded 5:1 along and 3:1 around.

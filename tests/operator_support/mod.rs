@@ -139,3 +139,49 @@ pub fn grid_triangles(n: usize) -> Vec<[u32; 3]> {
     }
     t
 }
+
+/// The `n`-point Gauss–Legendre rule on `[-1, 1]` (nodes increasing), by
+/// Newton's method on the Legendre polynomial: independent of the library's
+/// own nodes.
+pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let (mut nodes, mut weights) = (vec![0.0; n], vec![0.0; n]);
+    for i in 0..n {
+        // Chebyshev-like start, then Newton on P_n.
+        let mut x = -(std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 0.0;
+        for _ in 0..100 {
+            let (mut p0, mut p1) = (1.0, x);
+            for k in 2..=n {
+                let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                (p0, p1) = (p1, p2);
+            }
+            dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+            let step = p1 / dp;
+            x -= step;
+            if step.abs() < 1e-16 {
+                break;
+            }
+        }
+        nodes[i] = x;
+        weights[i] = 2.0 / ((1.0 - x * x) * dp * dp);
+    }
+    (nodes, weights)
+}
+
+/// `sum_q w_q f(x_q)` of a rule from [`gauss_legendre`] for `N` components on `[a, b]`.
+pub fn integrate<const N: usize>(
+    rule: &(Vec<f64>, Vec<f64>),
+    f: &impl Fn(f64) -> [f64; N],
+    a: f64,
+    b: f64,
+) -> [f64; N] {
+    let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+    let mut sum = [0.0; N];
+    for (&x, &w) in rule.0.iter().zip(&rule.1) {
+        let v = f(mid + half * x);
+        for c in 0..N {
+            sum[c] += w * v[c];
+        }
+    }
+    sum.map(|s| s * half)
+}

@@ -4,14 +4,14 @@
 //! — DEC at beta 1, uniform, uniform with Gaussian temporal weights — drawn
 //! side by side, each triangle coloured by how much its edges changed length,
 //! with the mean relative edge-length distortion of each scheme in the caption.
-//! The experiment itself is [`meshseq::comparison::WeightingComparison`].
+//! The experiment itself is [`WeightingComparison`].
 
 use std::sync::Arc;
 
-use meshseq::comparison::{ComparisonRun, WeightingComparison};
 use meshseq::geometry::{Vec3, norm, sub};
-use meshseq::synthetic::{BarShape, BarTessellation};
+use meshseq::{BarShape, BarTessellation};
 use meshseq::{MeshSequence, Weighting};
+use meshseq_cli::experiments::weighting_comparison::{ComparisonRun, WeightingComparison};
 
 use crate::cli::{CompareWeightsArgs, ViewAxis};
 use crate::contact_sheet::{ORIGINAL, tile_size};

@@ -6,9 +6,9 @@
 
 use std::sync::Arc;
 
+use meshseq::ArapOptions;
+use meshseq::BarShape;
 use meshseq::MeshSequence;
-use meshseq::arap::ArapOptions;
-use meshseq::synthetic::BarShape;
 
 use crate::arap_edit::{self, EditPlan};
 use crate::cli::{DemoArgs, ViewAxis};

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use meshseq::arap::{ArapOptions, ArapStats, TimeMode};
+use meshseq::{ArapOptions, ArapStats, TimeMode};
 use meshseq::{DegeneratePolicy, MeshSequence};
 use serde_json::json;
 
@@ -93,7 +93,7 @@ fn plan(
     args: &EditArgs,
     file: &EditFile,
     seq: &MeshSequence,
-    key_frames: Vec<meshseq::arap::KeyFrame>,
+    key_frames: Vec<meshseq::KeyFrame>,
 ) -> CliResult<EditPlan> {
     let defaults = ArapOptions::default();
     let time = match args.time {

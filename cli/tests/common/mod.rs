@@ -76,7 +76,7 @@ pub fn write_sequence(seq: &MeshSequence, dir: &Path) {
 
 /// A small bending bar written to `dir` (5 frames, 8 x 6 rings).
 pub fn small_bar(dir: &Path) -> MeshSequence {
-    let shape = meshseq::synthetic::BarShape {
+    let shape = meshseq::BarShape {
         n_around: 8,
         n_along: 6,
         ..Default::default()

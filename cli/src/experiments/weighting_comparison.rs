@@ -13,13 +13,12 @@
 
 use std::sync::Arc;
 
-use crate::arap::{ArapOptions, ArapSession, ArapStats, KeyFrame};
-use crate::distortion::mean_relative_edge_distortion;
-use crate::error::Result;
-use crate::geometry::Vec3;
-use crate::sequence::MeshSequence;
-use crate::synthetic::{BarShape, BarTessellation};
-use crate::weighting::Weighting;
+use super::distortion::mean_relative_edge_distortion;
+use meshseq::MeshSequence;
+use meshseq::Weighting;
+use meshseq::geometry::Vec3;
+use meshseq::{ArapOptions, ArapSession, ArapStats, KeyFrame, Result};
+use meshseq::{BarShape, BarTessellation};
 
 /// The experiment's parameters (the defaults are the ones of
 /// `docs/compare-weights.png`).

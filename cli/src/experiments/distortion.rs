@@ -1,9 +1,9 @@
 //! How much an edit changes a sequence's edge lengths: the measure the
 //! weighting comparison (paper Fig. 4) reports.
 
-use crate::error::{Error, ErrorKind, Result};
-use crate::geometry::{Vec3, norm, sub};
-use crate::sequence::MeshSequence;
+use meshseq::MeshSequence;
+use meshseq::geometry::{Vec3, norm, sub};
+use meshseq::{Error, ErrorKind, Result};
 
 /// Mean relative edge-length distortion of `edited` against the rest
 /// sequence `seq`, over the frames `frames`:
@@ -66,7 +66,7 @@ pub fn mean_relative_edge_distortion(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::synthetic::BarShape;
+    use meshseq::BarShape;
 
     #[test]
     fn rigid_motion_is_free_and_stretching_is_measured() {

@@ -5,8 +5,8 @@
 use std::sync::Arc;
 
 use meshseq::Weighting;
-use meshseq::comparison::WeightingComparison;
-use meshseq::synthetic::{BarShape, BarTessellation};
+use meshseq::{BarShape, BarTessellation};
+use meshseq_cli::experiments::weighting_comparison::WeightingComparison;
 
 fn gaussian(sigma: f64, radius: usize) -> Weighting {
     Weighting::UniformGaussianTime { sigma, radius }

@@ -1,0 +1,51 @@
+//! What the ARAP iterations report: to the progress callback after every
+//! iteration, and as the statistics of a finished run.
+
+/// Reported to the progress callback after every iteration (the initial
+/// guess is iteration 0); returning `false` from the callback cancels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Local/global iterations done after the initial guess.
+    pub iteration: usize,
+    /// ARAP energy `E` of the current points and rotations (SR-ARAP: with
+    /// the rotation-smoothness term).
+    pub energy: f64,
+    /// Penalised objective `E + 2 kappa sum |X'_a - x_a|^2` (what the global
+    /// step minimises; never increases for ARAP — SR-ARAP's Jacobi local
+    /// step does not guarantee it).
+    pub objective: f64,
+    /// Largest change of a spatial coordinate in the last global step.
+    pub max_change: f64,
+}
+
+/// What a deformation did. Per-iteration vectors have `iterations + 1`
+/// entries: index 0 is the initial guess (all `R = I`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ArapStats {
+    /// Local/global iterations after the initial guess.
+    pub iterations: usize,
+    /// Whether the stopping rule (rather than the iteration limit) ended it.
+    pub converged: bool,
+    /// ARAP energy `E` (no penalty; SR-ARAP: with the rotation-smoothness
+    /// term) after each global step.
+    pub energy: Vec<f64>,
+    /// Penalised objective after each global step.
+    pub objective: Vec<f64>,
+    /// Largest spatial coordinate change of each global step.
+    pub max_change: Vec<f64>,
+    /// Largest distance of an anchored point from its target (spatial part).
+    pub constraint_residual: f64,
+    /// Largest `|t' - t|` over solved vertices, in frame-time units (free
+    /// time mode; zero otherwise and for static edits).
+    pub max_time_drift: f64,
+    /// The penalty weight used.
+    pub kappa: f64,
+    /// Seconds building and factorising the system (zero when reused).
+    pub factor_seconds: f64,
+    /// Seconds in local steps (rotation fits and energy).
+    pub local_seconds: f64,
+    /// Seconds in global steps (residual and solve).
+    pub global_seconds: f64,
+    /// Seconds in static key-frame edits (their own factorisations included).
+    pub key_frame_seconds: f64,
+}
