@@ -1,4 +1,5 @@
-# Builds the meshseq crate with cargo and installs it as a C library:
+# Builds the meshseq C ABI crate (capi/, package meshseq-capi) with cargo and
+# installs it as a C library:
 # libmeshseq.so.<version> (SONAME libmeshseq.so.<ABI>), libmeshseq.a, the
 # header(s), a CMake package (meshseq::meshseq, meshseq::meshseq_static) and
 # a pkg-config file.
@@ -33,14 +34,23 @@ foreach(_part MAJOR MINOR PATCH)
   endif()
 endforeach()
 
-find_program(CARGO_EXECUTABLE cargo REQUIRED)
+find_program(CARGO_EXECUTABLE cargo)
 
 # Our own target dir, so that a cargo running this CMake build from inside
 # `cargo test` never waits on the outer cargo's target-dir lock.
 set(MESHSEQ_CARGO_TARGET_DIR "${CMAKE_CURRENT_BINARY_DIR}/cargo-target"
   CACHE PATH "CARGO_TARGET_DIR of the cargo build of the crate")
+# Or libraries that are already built: the release output directory of
+# `cargo build --release -p meshseq-capi` (e.g. <repo>/target/release). CMake
+# then runs no cargo and packages those files as they are.
+set(MESHSEQ_PREBUILT_LIB_DIR "" CACHE PATH
+  "Directory with libmeshseq.so and libmeshseq.a built by cargo (skips the cargo build)")
 
-set(_cargo_out "${MESHSEQ_CARGO_TARGET_DIR}/release")
+if(MESHSEQ_PREBUILT_LIB_DIR)
+  set(_cargo_out "${MESHSEQ_PREBUILT_LIB_DIR}")
+else()
+  set(_cargo_out "${MESHSEQ_CARGO_TARGET_DIR}/release")
+endif()
 set(_cargo_shared "${_cargo_out}/${CMAKE_SHARED_LIBRARY_PREFIX}meshseq${CMAKE_SHARED_LIBRARY_SUFFIX}")
 set(_cargo_static "${_cargo_out}/${CMAKE_STATIC_LIBRARY_PREFIX}meshseq${CMAKE_STATIC_LIBRARY_SUFFIX}")
 
@@ -50,23 +60,45 @@ set(_lib_soname "libmeshseq.so.${MESHSEQ_ABI_VERSION}")
 set(_lib_dev "libmeshseq.so")
 set(_stage "${CMAKE_CURRENT_BINARY_DIR}/lib")
 
-# cargo decides itself what is out of date, so it runs on every build.
-add_custom_target(meshseq_cargo ALL
-  COMMAND ${CMAKE_COMMAND} -E env "CARGO_TARGET_DIR=${MESHSEQ_CARGO_TARGET_DIR}"
-          "${CARGO_EXECUTABLE}" build --release --locked
-          --manifest-path "${CMAKE_CURRENT_SOURCE_DIR}/Cargo.toml"
+# The staging steps (versioned names and symlinks), after the cargo build.
+set(_stage_commands
   COMMAND ${CMAKE_COMMAND} -E make_directory "${_stage}"
   COMMAND ${CMAKE_COMMAND} -E copy_if_different "${_cargo_shared}" "${_stage}/${_lib_real}"
   COMMAND ${CMAKE_COMMAND} -E copy_if_different "${_cargo_static}" "${_stage}/libmeshseq.a"
   COMMAND ${CMAKE_COMMAND} -E create_symlink "${_lib_real}" "${_stage}/${_lib_soname}"
-  COMMAND ${CMAKE_COMMAND} -E create_symlink "${_lib_soname}" "${_stage}/${_lib_dev}"
-  BYPRODUCTS "${_cargo_shared}" "${_cargo_static}"
-             "${_stage}/${_lib_real}" "${_stage}/${_lib_soname}" "${_stage}/${_lib_dev}"
-             "${_stage}/libmeshseq.a"
-  WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
-  COMMENT "cargo build --release --locked (CARGO_TARGET_DIR=${MESHSEQ_CARGO_TARGET_DIR})"
-  USES_TERMINAL
-  VERBATIM)
+  COMMAND ${CMAKE_COMMAND} -E create_symlink "${_lib_soname}" "${_stage}/${_lib_dev}")
+set(_stage_byproducts
+  "${_stage}/${_lib_real}" "${_stage}/${_lib_soname}" "${_stage}/${_lib_dev}"
+  "${_stage}/libmeshseq.a")
+
+if(MESHSEQ_PREBUILT_LIB_DIR)
+  foreach(_lib "${_cargo_shared}" "${_cargo_static}")
+    if(NOT EXISTS "${_lib}")
+      message(FATAL_ERROR "MESHSEQ_PREBUILT_LIB_DIR: ${_lib} does not exist "
+                          "(build it with: cargo build --release -p meshseq-capi)")
+    endif()
+  endforeach()
+  add_custom_target(meshseq_cargo ALL
+    ${_stage_commands}
+    BYPRODUCTS ${_stage_byproducts}
+    COMMENT "staging the prebuilt libraries of ${MESHSEQ_PREBUILT_LIB_DIR}"
+    VERBATIM)
+else()
+  if(NOT CARGO_EXECUTABLE)
+    message(FATAL_ERROR "cargo not found (or set MESHSEQ_PREBUILT_LIB_DIR)")
+  endif()
+  # cargo decides itself what is out of date, so it runs on every build.
+  add_custom_target(meshseq_cargo ALL
+    COMMAND ${CMAKE_COMMAND} -E env "CARGO_TARGET_DIR=${MESHSEQ_CARGO_TARGET_DIR}"
+            "${CARGO_EXECUTABLE}" build --release --locked -p meshseq-capi
+            --manifest-path "${CMAKE_CURRENT_SOURCE_DIR}/Cargo.toml"
+    ${_stage_commands}
+    BYPRODUCTS "${_cargo_shared}" "${_cargo_static}" ${_stage_byproducts}
+    WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
+    COMMENT "cargo build --release --locked -p meshseq-capi (CARGO_TARGET_DIR=${MESHSEQ_CARGO_TARGET_DIR})"
+    USES_TERMINAL
+    VERBATIM)
+endif()
 
 # What the static library needs besides itself, from
 #   cargo rustc --release --crate-type staticlib -- --print native-static-libs

@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
-# Fails when include/meshseq.h is not what cbindgen generates from src/ffi now,
+# Fails when include/meshseq.h is not what cbindgen generates from capi/ now,
 # or when it exports a name outside the meshseq_/MESHSEQ_ namespace.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tmp=$(mktemp)
 trap 'rm -f "$tmp"' EXIT
-cbindgen --quiet --config cbindgen.toml --crate meshseq --output "$tmp"
+cbindgen --quiet --config capi/cbindgen.toml --crate meshseq-capi --output "$tmp"
 if ! cmp -s "$tmp" include/meshseq.h; then
   echo "check-header: include/meshseq.h is stale; regenerate it with" >&2
-  echo "  cbindgen --config cbindgen.toml --crate meshseq --output include/meshseq.h" >&2
+  echo "  cbindgen --config capi/cbindgen.toml --crate meshseq-capi --output include/meshseq.h" >&2
   diff -u include/meshseq.h "$tmp" | head -40 >&2 || true
   exit 1
 fi

@@ -2,40 +2,45 @@
 
 use std::ffi::c_void;
 
-use super::boundary::{Handle, Opaque, OpaqueMut, call, call_on, call_on_mut, null};
-use super::key_frame::meshseq_key_frame_options;
-use super::laplacian::{MESHSEQ_WEIGHTING_DEC, meshseq_laplacian, weighting};
-use super::raw;
-use super::sequence::meshseq_sequence;
-use super::status::meshseq_status;
-use crate::arap::{
+use crate::boundary::{Handle, Opaque, OpaqueMut, call, call_on, call_on_mut, null};
+use crate::error::{Error, Result, checked_mul};
+use crate::key_frame::meshseq_key_frame_options;
+use crate::laplacian::{MESHSEQ_WEIGHTING_DEC, meshseq_laplacian, weighting};
+use crate::raw;
+use crate::sequence::meshseq_sequence;
+use crate::status::*;
+use meshseq::geometry::Vec3;
+use meshseq::{
     ArapOptions, ArapSession, ArapStats, DEFAULT_MAX_ITERATIONS, KeyFrame, KeyFrameMethod,
     Progress, TimeMode,
 };
-use crate::error::{Error, Result, checked_mul};
-use crate::geometry::Vec3;
 
 /// The time coordinate is solved with the others, then discarded (default, the paper's).
 pub const MESHSEQ_TIME_FREE: u32 = 0;
 /// The time coordinate is held at its rest value; three columns are solved.
 pub const MESHSEQ_TIME_FIXED: u32 = 1;
 
-/// Options of an editing session. Initialise with meshseq_arap_options_default().
+/// Options of an editing session. Initialise with meshseq_arap_options_default(). Calls copy
+/// it (the caller keeps ownership); an enum or 0/1 field outside its values is
+/// MESHSEQ_ERR_INVALID_ARGUMENT, naming the field.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct meshseq_arap_options {
     /// `sizeof(meshseq_arap_options)`, set by meshseq_arap_options_default().
     pub struct_size: usize,
-    /// Time scale of the metric diag(beta, 1, 1, 1), finite and > 0 (default 1).
+    /// Time scale of the metric diag(beta, 1, 1, 1), in (length unit / time unit)^2 (a point's
+    /// time coordinate is sqrt(beta) t); finite and > 0 (default 1).
     pub beta: f64,
-    /// Soft-constraint weight; 0 (default): 1e5 times the mean diagonal of -W+ over the solved unknowns.
+    /// Soft-constraint weight, finite and >= 0; 0 (default): 1e5 times the mean diagonal of -W+
+    /// over the solved unknowns.
     pub kappa: f64,
     /// Stop when no coordinate changes by more than this between iterations (same unit as the
-    /// positions); 0 (default): 1e-3 times the rest bounding-box diagonal.
+    /// positions), finite and >= 0; 0 (default): 1e-3 times the rest bounding-box diagonal.
     pub tolerance: f64,
-    /// Iteration limit after the initial guess (default 50).
+    /// Iteration limit after the initial guess (default 50); reaching it is not an error.
     pub max_iterations: u32,
-    /// 1 (default): anchor ROI vertices next to a vertex outside the ROI, in every window frame.
+    /// 1 (default): anchor ROI vertices next to a vertex outside the ROI, in every window frame;
+    /// 0: do not.
     pub anchor_roi_boundary: u32,
     /// 1 (default): anchor all ROI vertices of the window's first and last frames; 0 lets an
     /// edit propagate through the whole window.
@@ -49,10 +54,24 @@ pub struct meshseq_arap_options {
     /// Width of the Gaussian temporal weights in frames, finite and > 0 (default 1); used by
     /// MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME only.
     pub gaussian_sigma: f64,
-    /// Temporal band radius r >= 1 in frames (default 2); used by
-    /// MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME only.
+    /// Temporal band radius r >= 1 in frames (default 2; the effective radius is min(r, K-1));
+    /// used by MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME only.
     pub gaussian_radius: u32,
 }
+
+crate::versioned::versioned!(meshseq_arap_options {
+    struct_size,
+    beta,
+    kappa,
+    tolerance,
+    max_iterations,
+    anchor_roi_boundary,
+    anchor_window_ends,
+    time_mode,
+    weighting,
+    gaussian_sigma,
+    gaussian_radius
+});
 
 impl Default for meshseq_arap_options {
     fn default() -> Self {
@@ -66,8 +85,8 @@ impl Default for meshseq_arap_options {
             anchor_window_ends: 1,
             time_mode: MESHSEQ_TIME_FREE,
             weighting: MESHSEQ_WEIGHTING_DEC,
-            gaussian_sigma: crate::weighting::DEFAULT_GAUSSIAN_SIGMA,
-            gaussian_radius: crate::weighting::DEFAULT_GAUSSIAN_RADIUS as u32,
+            gaussian_sigma: meshseq::DEFAULT_GAUSSIAN_SIGMA,
+            gaussian_radius: meshseq::DEFAULT_GAUSSIAN_RADIUS as u32,
         }
     }
 }
@@ -118,17 +137,19 @@ impl meshseq_arap_options {
     }
 }
 
-/// Passed to the progress callback after every iteration.
+/// Passed to the progress callback after the initial guess and after every iteration; the
+/// pointer is valid during the callback only.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct meshseq_arap_progress {
-    /// Iterations done after the initial guess.
+    /// Iterations done after the initial guess (0: the initial guess).
     pub iteration: usize,
     /// ARAP energy E of the current result.
     pub energy: f64,
     /// Penalised objective (E plus the soft-constraint penalty; never increases).
     pub objective: f64,
-    /// Largest coordinate change of the last iteration.
+    /// Largest change of a spatial coordinate in the last global step (same unit as the
+    /// positions).
     pub max_change: f64,
 }
 
@@ -140,8 +161,9 @@ pub type meshseq_progress_fn = Option<
     unsafe extern "C" fn(user_data: *mut c_void, progress: *const meshseq_arap_progress) -> i32,
 >;
 
-/// What meshseq_arap_deform() did. Initialise `struct_size` (e.g. with
-/// `sizeof`) before passing it.
+/// What meshseq_arap_deform() or a static deform (meshseq_arap_static_deform_f64()) did.
+/// Initialise `struct_size` (e.g. with `sizeof`) before passing it: fields beyond it are not
+/// written.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default)]
 pub struct meshseq_arap_stats {
@@ -149,27 +171,44 @@ pub struct meshseq_arap_stats {
     pub struct_size: usize,
     /// Iterations after the initial guess.
     pub iterations: usize,
-    /// 1 when the tolerance (not the iteration limit) stopped it.
+    /// 1 when the tolerance (not the iteration limit) stopped it, else 0.
     pub converged: u32,
     /// Final ARAP energy E.
     pub energy: f64,
     /// Final penalised objective.
     pub objective: f64,
-    /// Largest distance of an anchored point from its target.
+    /// Largest distance of an anchored point from its target (spatial part; same unit as the
+    /// positions).
     pub constraint_residual: f64,
-    /// Largest drift of a time coordinate, in frame-time units (free time mode).
+    /// Largest drift of a time coordinate, in frame-time units (free time mode; 0 in fixed
+    /// time mode and for static edits).
     pub max_time_drift: f64,
     /// The soft-constraint weight used.
     pub kappa: f64,
-    /// Seconds building and factorising the system (0 when reused).
+    /// Wall-clock seconds building and factorising the system (0 when reused).
     pub factor_seconds: f64,
-    /// Seconds in local steps.
+    /// Wall-clock seconds in local steps.
     pub local_seconds: f64,
-    /// Seconds in global steps.
+    /// Wall-clock seconds in global steps.
     pub global_seconds: f64,
-    /// Seconds in static key-frame edits.
+    /// Wall-clock seconds in static key-frame edits (0 for static edits).
     pub key_frame_seconds: f64,
 }
+
+crate::versioned::versioned!(meshseq_arap_stats {
+    struct_size,
+    iterations,
+    converged,
+    energy,
+    objective,
+    constraint_residual,
+    max_time_drift,
+    kappa,
+    factor_seconds,
+    local_seconds,
+    global_seconds,
+    key_frame_seconds
+});
 
 /// The caller's opaque callback argument, carried to the worker thread that
 /// runs the deformation.
@@ -222,7 +261,10 @@ fn boxed(session: ArapSession) -> *mut meshseq_arap {
     }))
 }
 
-/// Fills `opts` with the defaults. @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+/// Fills `opts` with the defaults (and sets `opts->struct_size`).
+///
+/// @param opts Out: the options to initialise (every field is written). Must not be NULL.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_options_default(opts: *mut meshseq_arap_options) -> meshseq_status {
     call("meshseq_arap_options_default", || {
@@ -234,11 +276,15 @@ pub extern "C" fn meshseq_arap_options_default(opts: *mut meshseq_arap_options) 
 /// dual, default quadrature, `opts->beta` and `opts->weighting`). ROI: all
 /// vertices; window: all frames; no key frames.
 ///
-/// @param sequence The rest sequence (borrowed for the call; the session keeps what it needs).
-/// @param opts     Options, or NULL for the defaults.
-/// @param out      Out: the session (release with meshseq_arap_free()). Written only on success.
-/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (an option, named), MESHSEQ_ERR_NULL_ARGUMENT,
-///         or an error of meshseq_laplacian_new().
+/// @param sequence The rest sequence (borrowed for the call, not changed; the session keeps what it
+///                 needs, so the sequence may be freed first). Must not be NULL.
+/// @param opts     Options (copied into the session), or NULL for the defaults.
+/// @param out      Out: the session, owned by the caller (release with meshseq_arap_free()). Must
+///                 not be NULL; written only on success.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (an option or struct_size, named),
+///         MESHSEQ_ERR_NULL_ARGUMENT, an error of meshseq_laplacian_new() (ZERO_AREA_TRIANGLE,
+///         COLLAPSING_TRIANGLE, QUADRATURE_NOT_CONVERGED, SIZE_OVERFLOW, OUT_OF_MEMORY),
+///         MESHSEQ_ERR_POISONED (the sequence) or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_new(
     sequence: *const meshseq_sequence,
@@ -251,7 +297,7 @@ pub extern "C" fn meshseq_arap_new(
         }
         let options = raw::options(opts, meshseq_arap_options::default(), "opts")?.to_rust()?;
         let seq = seq.clone();
-        let session = super::threads::install(move || ArapSession::new(seq, options))?;
+        let session = crate::threads::install(move || ArapSession::new(seq, options))?;
         raw::write(out, boxed(session), "out")
     })
 }
@@ -260,11 +306,15 @@ pub extern "C" fn meshseq_arap_new(
 /// `opts->beta` and the weighting of `opts` (weighting, gaussian_sigma, gaussian_radius) must
 /// equal the Laplacian's.
 ///
-/// @param laplacian The operator (borrowed for the call).
-/// @param opts      Options, or NULL for the defaults (then beta must be 1).
-/// @param out       Out: the session. Written only on success.
-/// @return As meshseq_arap_new(); MESHSEQ_ERR_INVALID_ARGUMENT when the betas or the
-///         weightings differ.
+/// @param laplacian The operator (borrowed for the call, not changed; the session copies its
+///                  weights, so the Laplacian may be freed first). Must not be NULL.
+/// @param opts      Options (copied into the session), or NULL for the defaults (then the Laplacian
+///                  must have beta 1 and MESHSEQ_WEIGHTING_DEC).
+/// @param out       Out: the session, owned by the caller (release with meshseq_arap_free()). Must
+///                  not be NULL; written only on success.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (the betas or the weightings differ, an option
+///         or struct_size; named), MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED (the Laplacian)
+///         or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_new_with_laplacian(
     laplacian: *const meshseq_laplacian,
@@ -282,6 +332,9 @@ pub extern "C" fn meshseq_arap_new_with_laplacian(
 }
 
 /// Releases a session. NULL is a no-op.
+///
+/// @param session The session to release (owned by the caller until now), or NULL. It must not be
+///                inside a call (e.g. from its own progress callback); it is invalid afterwards.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_free(session: *mut meshseq_arap) {
     let _ = call("meshseq_arap_free", || {
@@ -293,7 +346,12 @@ pub extern "C" fn meshseq_arap_free(session: *mut meshseq_arap) {
 /// Replaces the options (beta and the weighting must stay the ones the session was made with).
 /// Takes effect at the next meshseq_arap_deform().
 ///
-/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (nothing changed) or MESHSEQ_ERR_NULL_ARGUMENT.
+/// @param session The session (changed: its options; one thread at a time, not from its own
+///                progress callback). Must not be NULL.
+/// @param opts    The new options (copied into the session). Must not be NULL.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (a bad option or struct_size, or beta or the
+///         weighting changed; named; nothing changed), MESHSEQ_ERR_NULL_ARGUMENT (`session` or
+///         `opts`), MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_set_options(
     session: *mut meshseq_arap,
@@ -304,17 +362,21 @@ pub extern "C" fn meshseq_arap_set_options(
             return Err(null("opts"));
         }
         let options = raw::options(opts, meshseq_arap_options::default(), "opts")?.to_rust()?;
-        s.session.set_options(options)
+        Ok(s.session.set_options(options)?)
     })
 }
 
 /// Sets the region of interest: the vertices that may move (the others keep
 /// their rest positions in every frame).
 ///
-/// @param vertices #n_vertices distinct vertex indices < V, or NULL for all vertices.
-/// @param n_vertices Their number (ignored when `vertices` is NULL).
-/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (a repeated or out-of-range vertex, named;
-///         nothing changed) or MESHSEQ_ERR_NULL_ARGUMENT.
+/// @param session    The session (changed: its ROI; one thread at a time, not from its own progress
+///                   callback). Must not be NULL.
+/// @param vertices   #n_vertices distinct uint32_t vertex indices < V, any order (copied: the
+///                   caller may free them on return), or NULL for all vertices.
+/// @param n_vertices Their number, >= 1 (ignored when `vertices` is NULL).
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (an empty ROI, a repeated or out-of-range
+///         vertex, named; nothing changed), MESHSEQ_ERR_NULL_ARGUMENT (`session`),
+///         MESHSEQ_ERR_SIZE_OVERFLOW (n_vertices), MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_set_region_of_interest(
     session: *mut meshseq_arap,
@@ -327,14 +389,19 @@ pub extern "C" fn meshseq_arap_set_region_of_interest(
         } else {
             Some(raw::slice(vertices, n_vertices, "vertices")?)
         };
-        s.session.set_region_of_interest(roi)
+        Ok(s.session.set_region_of_interest(roi)?)
     })
 }
 
 /// Sets the frame window [k0, k1] that is solved (the other frames keep their
 /// rest positions).
 ///
-/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (k0 > k1 or k1 >= K; nothing changed).
+/// @param session The session (changed: its window; one thread at a time, not from its own progress
+///                callback). Must not be NULL.
+/// @param k0      First frame of the window.
+/// @param k1      Last frame of the window, k0 <= k1 < K.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (k0 > k1 or k1 >= K; nothing changed),
+///         MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_set_window(
     session: *mut meshseq_arap,
@@ -342,7 +409,7 @@ pub extern "C" fn meshseq_arap_set_window(
     k1: usize,
 ) -> meshseq_status {
     call_on_mut("meshseq_arap_set_window", session, |s| {
-        s.session.set_window(k0, k1)
+        Ok(s.session.set_window(k0, k1)?)
     })
 }
 
@@ -350,11 +417,17 @@ pub extern "C" fn meshseq_arap_set_window(
 /// runs a static ARAP on that frame moving each handle to its target, then
 /// anchors the edited frame.
 ///
+/// @param session   The session (changed: its key frames; one thread at a time, not from its own
+///                  progress callback). Must not be NULL.
 /// @param frame     Frame index < K (inside the window at deform time).
-/// @param vertices  #n_handles distinct ROI vertex indices.
-/// @param targets   #n_handles*3 doubles, the target positions.
+/// @param vertices  #n_handles distinct uint32_t ROI vertex indices (< V), copied. Must not be
+///                  NULL. Distinctness and ROI membership are checked by meshseq_arap_deform().
+/// @param targets   #n_handles*3 finite doubles `[handle][xyz]`, the target positions, copied. Must
+///                  not be NULL.
 /// @param n_handles Number of handles (>= 1).
-/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (named; nothing changed) or MESHSEQ_ERR_NULL_ARGUMENT.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (frame >= K, a vertex >= V or a non-finite
+///         target; named; nothing changed), MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_SIZE_OVERFLOW
+///         (n_handles), MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_add_key_frame_handles(
     session: *mut meshseq_arap,
@@ -371,7 +444,15 @@ pub extern "C" fn meshseq_arap_add_key_frame_handles(
 /// As meshseq_arap_add_key_frame_handles(), with the static edit chosen by
 /// `opts`: ARAP or SR-ARAP (the space-time stage is the same).
 ///
-/// @param opts Key-frame options, or NULL for the defaults (ARAP).
+/// @param session   The session (changed: its key frames; one thread at a time, not from its own
+///                  progress callback). Must not be NULL.
+/// @param frame     Frame index < K (inside the window at deform time).
+/// @param vertices  #n_handles distinct uint32_t ROI vertex indices (< V), copied. Must not be
+///                  NULL. Distinctness and ROI membership are checked by meshseq_arap_deform().
+/// @param targets   #n_handles*3 finite doubles `[handle][xyz]`, the target positions, copied. Must
+///                  not be NULL.
+/// @param n_handles Number of handles (>= 1).
+/// @param opts      Key-frame options (copied into the session), or NULL for the defaults (ARAP).
 /// @return As meshseq_arap_add_key_frame_handles(); MESHSEQ_ERR_INVALID_ARGUMENT also for a bad
 ///         `opts` (struct_size, method, or a negative or non-finite sr_alpha; named).
 #[unsafe(no_mangle)]
@@ -408,11 +489,11 @@ fn handles_key_frame(
         .zip(t.chunks_exact(3))
         .map(|(&i, p)| (i, [p[0], p[1], p[2]]))
         .collect();
-    s.session.add_key_frame(KeyFrame::Handles {
+    Ok(s.session.add_key_frame(KeyFrame::Handles {
         frame,
         handles,
         method,
-    })
+    })?)
 }
 
 fn whole_frame<T: Copy + Into<f64>>(
@@ -426,16 +507,21 @@ fn whole_frame<T: Copy + Into<f64>>(
         .chunks_exact(3)
         .map(|c| [c[0].into(), c[1].into(), c[2].into()])
         .collect();
-    s.session
-        .add_key_frame(KeyFrame::Frame { frame, positions })
+    Ok(s.session
+        .add_key_frame(KeyFrame::Frame { frame, positions })?)
 }
 
 /// Adds (or replaces) the key frame `frame` given as the whole edited frame
 /// (from any tool); its ROI vertices are anchored.
 ///
-/// @param frame     Frame index < K.
-/// @param positions #V*3 doubles (borrowed for the call).
-/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (named; nothing changed) or MESHSEQ_ERR_NULL_ARGUMENT.
+/// @param session   The session (changed: its key frames; one thread at a time, not from its own
+///                  progress callback). Must not be NULL.
+/// @param frame     Frame index < K (inside the window at deform time).
+/// @param positions #V*3 finite doubles `[vertex][xyz]` (copied: the caller may free them on
+///                  return); those of vertices outside the ROI are ignored. Must not be NULL.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (frame >= K or a non-finite position; named;
+///         nothing changed), MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or
+///         MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_add_key_frame_positions_f64(
     session: *mut meshseq_arap,
@@ -448,6 +534,13 @@ pub extern "C" fn meshseq_arap_add_key_frame_positions_f64(
 }
 
 /// As meshseq_arap_add_key_frame_positions_f64() with #V*3 floats.
+///
+/// @param session   The session (changed: its key frames; one thread at a time, not from its own
+///                  progress callback). Must not be NULL.
+/// @param frame     Frame index < K (inside the window at deform time).
+/// @param positions #V*3 finite floats `[vertex][xyz]` (copied, widened to double); those of
+///                  vertices outside the ROI are ignored. Must not be NULL.
+/// @return As meshseq_arap_add_key_frame_positions_f64().
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_add_key_frame_positions_f32(
     session: *mut meshseq_arap,
@@ -459,7 +552,11 @@ pub extern "C" fn meshseq_arap_add_key_frame_positions_f32(
     })
 }
 
-/// Removes every key frame. @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+/// Removes every key frame (the result and the history stay until the next deformation or reset).
+///
+/// @param session The session (changed: its key frames; one thread at a time, not from its own
+///                progress callback). Must not be NULL.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_clear_key_frames(session: *mut meshseq_arap) -> meshseq_status {
     call_on_mut("meshseq_arap_clear_key_frames", session, |s| {
@@ -468,8 +565,12 @@ pub extern "C" fn meshseq_arap_clear_key_frames(session: *mut meshseq_arap) -> m
     })
 }
 
-/// Restores the result to the rest sequence (ROI, window, key frames stay).
-/// @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+/// Restores the result to the rest sequence (ROI, window, key frames stay) and clears the
+/// history (meshseq_arap_history() then gives 0 values).
+///
+/// @param session The session (changed: its result and history; one thread at a time, not from its
+///                own progress callback). Must not be NULL.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_reset(session: *mut meshseq_arap) -> meshseq_status {
     call_on_mut("meshseq_arap_reset", session, |s| {
@@ -477,19 +578,6 @@ pub extern "C" fn meshseq_arap_reset(session: *mut meshseq_arap) -> meshseq_stat
         s.last = None;
         Ok(())
     })
-}
-
-/// The struct_size of a caller's stats struct (ours when NULL), which must
-/// be this library's: the stats are written whole.
-fn stats_size(stats: *const meshseq_arap_stats) -> Result<usize> {
-    let size = raw::struct_size(stats).unwrap_or(std::mem::size_of::<meshseq_arap_stats>());
-    if size != std::mem::size_of::<meshseq_arap_stats>() {
-        return Err(Error::invalid_argument(format!(
-            "stats.struct_size is {size}; this library's meshseq_arap_stats is {} bytes",
-            std::mem::size_of::<meshseq_arap_stats>()
-        )));
-    }
-    Ok(size)
 }
 
 fn stats_out(st: &ArapStats, struct_size: usize) -> meshseq_arap_stats {
@@ -511,15 +599,23 @@ fn stats_out(st: &ArapStats, struct_size: usize) -> meshseq_arap_stats {
 
 /// Runs the edit: static key-frame edits, (re)factorisation when the ROI,
 /// window, key frames or anchors changed, then local/global iterations until
-/// the tolerance or the iteration limit.
+/// the tolerance or the iteration limit (reaching the limit is not an error:
+/// `stats->converged` is then 0). With no key frame the result is the rest sequence.
 ///
-/// @param session   The session (one thread at a time).
-/// @param progress  Called after the initial guess (iteration 0) and after every iteration, or NULL.
-/// @param user_data Passed to `progress` as is.
-/// @param stats     Out (may be NULL): what the run did; its struct_size must be set by the caller.
+/// @param session   The session (changed: its result, history and cached factorisation; one thread
+///                  at a time). Must not be NULL. On failure its result and history are unchanged.
+/// @param progress  Called after the initial guess (iteration 0) and after every iteration, or
+///                  NULL. Called sequentially, on the calling thread or on one of the library's
+///                  worker threads; it must not call functions on this session, nor unwind.
+/// @param user_data Passed to `progress` as is; never dereferenced by the library. May be NULL.
+/// @param stats     Out (may be NULL): what the run did; its struct_size must be set by the caller
+///                  (fields beyond it are not written). Written only on success.
 /// @return MESHSEQ_OK; MESHSEQ_ERR_CANCELLED (the callback asked; the previous result is kept);
-///         MESHSEQ_ERR_UNANCHORED (nothing anchors part of the region); MESHSEQ_ERR_INVALID_ARGUMENT
-///         (a key frame outside the window, a handle outside the ROI, no key frame); factorisation errors.
+///         MESHSEQ_ERR_UNANCHORED (nothing anchors part of the region);
+///         MESHSEQ_ERR_INVALID_ARGUMENT (a key frame outside the window, a handle outside the ROI
+///         or repeated, a bad stats->struct_size; named); MESHSEQ_ERR_NOT_POSITIVE_DEFINITE
+///         (factorisation); MESHSEQ_ERR_OUT_OF_MEMORY; MESHSEQ_ERR_NULL_ARGUMENT;
+///         MESHSEQ_ERR_POISONED; MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_deform(
     session: *mut meshseq_arap,
@@ -528,7 +624,7 @@ pub extern "C" fn meshseq_arap_deform(
     stats: *mut meshseq_arap_stats,
 ) -> meshseq_status {
     call_on_mut("meshseq_arap_deform", session, |s| {
-        let struct_size = stats_size(stats)?;
+        let struct_size = raw::output_size(stats, "stats")?;
         let user = UserData(user_data);
         let mut forward = move |p: Progress| -> bool {
             let Some(f) = progress else { return true };
@@ -543,13 +639,13 @@ pub extern "C" fn meshseq_arap_deform(
             unsafe { f(user.get(), &c) == 0 }
         };
         let session = &mut s.session;
-        let result = super::threads::install(move || {
+        let result = crate::threads::install(move || {
             let cb: Option<&mut dyn FnMut(Progress) -> bool> = Some(&mut forward);
             session.deform(cb)
         })?;
         let out = stats_out(&result, struct_size);
         s.last = Some(result);
-        raw::write_optional(stats, out);
+        raw::write_versioned(stats, &out, struct_size);
         Ok(())
     })
 }
@@ -557,11 +653,15 @@ pub extern "C" fn meshseq_arap_deform(
 /// Copies the energy and penalised objective after each global step of the
 /// last deformation (iterations + 1 values each: the initial guess first).
 ///
-/// @param energy    Out (may be NULL): `capacity` doubles.
-/// @param objective Out (may be NULL): `capacity` doubles.
-/// @param capacity  Capacity of each buffer.
-/// @param count     Out (may be NULL): the number of values (0 before the first deformation).
-/// @return MESHSEQ_OK or MESHSEQ_ERR_BUFFER_TOO_SMALL (nothing written but `count`).
+/// @param session   The session (borrowed for the call; not changed). Must not be NULL.
+/// @param energy    Out (may be NULL: skipped): `capacity` doubles; receives the `count` energies.
+/// @param objective Out (may be NULL: skipped): `capacity` doubles; receives the `count`
+///                  objectives.
+/// @param capacity  Number of doubles each non-NULL buffer holds (>= count).
+/// @param count     Out (may be NULL): the number of values (0 before the first deformation and
+///                  after meshseq_arap_reset()); written also on MESHSEQ_ERR_BUFFER_TOO_SMALL.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL (nothing written but `count`),
+///         MESHSEQ_ERR_NULL_ARGUMENT (`session`), MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_history(
     session: *const meshseq_arap,
@@ -589,7 +689,12 @@ pub extern "C" fn meshseq_arap_history(
 /// Copies the current result: #K*V*3 doubles, frame-major (the rest sequence
 /// before the first deformation and outside ROI x window).
 ///
-/// @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL (nothing written) or MESHSEQ_ERR_NULL_ARGUMENT.
+/// @param session  The session (borrowed for the call; not changed). Must not be NULL.
+/// @param out      Out: receives #K*V*3 doubles, frame-major `[frame][vertex][xyz]`. Must not be
+///                 NULL.
+/// @param capacity Number of doubles `out` holds (>= K*V*3).
+/// @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL, MESHSEQ_ERR_NULL_ARGUMENT,
+///         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL; on failure nothing is written.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_positions_f64(
     session: *const meshseq_arap,
@@ -602,6 +707,12 @@ pub extern "C" fn meshseq_arap_positions_f64(
 }
 
 /// As meshseq_arap_positions_f64() with #K*V*3 floats (rounded).
+///
+/// @param session  The session (borrowed for the call; not changed). Must not be NULL.
+/// @param out      Out: receives #K*V*3 floats, frame-major `[frame][vertex][xyz]`. Must not be
+///                 NULL.
+/// @param capacity Number of floats `out` holds (>= K*V*3).
+/// @return As meshseq_arap_positions_f64().
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_positions_f32(
     session: *const meshseq_arap,
@@ -618,20 +729,30 @@ pub extern "C" fn meshseq_arap_positions_f32(
 /// vertices outside the ROI stay, the rest follows as rigidly as possible.
 /// This is the edit a handle key frame gets inside a session.
 ///
-/// @param sequence  The sequence (borrowed).
+/// @param sequence  The sequence (borrowed for the call; not changed). Must not be NULL.
 /// @param frame     Frame index < K whose positions are the rest shape.
-/// @param roi       #n_roi distinct vertex indices, or NULL for all vertices.
-/// @param n_roi     Size of `roi` (ignored when NULL).
-/// @param handles   #n_handles distinct ROI vertex indices.
-/// @param targets   #n_handles*3 doubles, their target positions.
+/// @param roi       #n_roi distinct uint32_t vertex indices < V (any order), read during the call
+///                  only; or NULL for all vertices.
+/// @param n_roi     Size of `roi`, >= 1 (ignored when `roi` is NULL).
+/// @param handles   #n_handles distinct uint32_t ROI vertex indices, read during the call only.
+///                  Must not be NULL.
+/// @param targets   #n_handles*3 finite doubles `[handle][xyz]`, their target positions, read
+///                  during the call only. Must not be NULL.
 /// @param n_handles Number of handles (>= 1).
-/// @param opts      Options, or NULL: only kappa, tolerance, max_iterations and anchor_roi_boundary
-///                  are used (beta, time_mode and the weighting do not apply to one frame).
-/// @param out       Out: #V*3 doubles, the edited frame; `capacity` doubles.
-/// @param capacity  Capacity of `out`.
-/// @param stats     Out (may be NULL; struct_size set by the caller): what the run did.
-/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (named), MESHSEQ_ERR_BUFFER_TOO_SMALL,
-///         MESHSEQ_ERR_UNANCHORED, MESHSEQ_ERR_NULL_ARGUMENT; on failure nothing is written.
+/// @param opts      Options (read during the call only), or NULL: only kappa, tolerance,
+///                  max_iterations and anchor_roi_boundary are used (beta, time_mode and the
+///                  weighting do not apply to one frame); every field but beta is still checked.
+/// @param out       Out: #V*3 doubles `[vertex][xyz]`, the edited frame (vertices outside the ROI
+///                  at their rest positions). Must not be NULL; written only on success.
+/// @param capacity  Number of doubles `out` holds (>= 3*V).
+/// @param stats     Out (may be NULL; struct_size set by the caller, fields beyond it not written):
+///                  what the run did. Written only on success.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (frame >= K, a bad `opts` or stats struct_size,
+///         an empty, repeated or out-of-range ROI vertex, a handle outside the ROI or repeated, a
+///         non-finite target; named), MESHSEQ_ERR_BUFFER_TOO_SMALL, MESHSEQ_ERR_UNANCHORED,
+///         MESHSEQ_ERR_NOT_POSITIVE_DEFINITE, MESHSEQ_ERR_SIZE_OVERFLOW, MESHSEQ_ERR_OUT_OF_MEMORY,
+///         MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED (the sequence) or MESHSEQ_ERR_INTERNAL;
+///         on failure nothing is written.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_static_deform_f64(
     sequence: *const meshseq_sequence,
@@ -662,7 +783,25 @@ pub extern "C" fn meshseq_arap_static_deform_f64(
 /// static ARAP or SR-ARAP. With SR-ARAP the reported energy includes the
 /// rotation-smoothness term, and the objective is not guaranteed to decrease.
 ///
-/// @param key_opts Key-frame options, or NULL for the defaults (ARAP).
+/// @param sequence  The sequence (borrowed for the call; not changed). Must not be NULL.
+/// @param frame     Frame index < K whose positions are the rest shape.
+/// @param roi       #n_roi distinct uint32_t vertex indices < V (any order), read during the call
+///                  only; or NULL for all vertices.
+/// @param n_roi     Size of `roi`, >= 1 (ignored when `roi` is NULL).
+/// @param handles   #n_handles distinct uint32_t ROI vertex indices, read during the call only.
+///                  Must not be NULL.
+/// @param targets   #n_handles*3 finite doubles `[handle][xyz]`, their target positions, read
+///                  during the call only. Must not be NULL.
+/// @param n_handles Number of handles (>= 1).
+/// @param opts      Options (read during the call only), or NULL: only kappa, tolerance,
+///                  max_iterations and anchor_roi_boundary are used (beta, time_mode and the
+///                  weighting do not apply to one frame); every field but beta is still checked.
+/// @param key_opts  Key-frame options (read during the call only), or NULL for the defaults (ARAP).
+/// @param out       Out: #V*3 doubles `[vertex][xyz]`, the edited frame (vertices outside the ROI
+///                  at their rest positions). Must not be NULL; written only on success.
+/// @param capacity  Number of doubles `out` holds (>= 3*V).
+/// @param stats     Out (may be NULL; struct_size set by the caller, fields beyond it not written):
+///                  what the run did. Written only on success.
 /// @return As meshseq_arap_static_deform_f64(); MESHSEQ_ERR_INVALID_ARGUMENT also for a bad
 ///         `key_opts` (struct_size, method, or a negative or non-finite sr_alpha; named).
 #[unsafe(no_mangle)]
@@ -702,7 +841,7 @@ struct StaticEdit {
 }
 
 fn static_deform(
-    seq: &crate::MeshSequence,
+    seq: &meshseq::MeshSequence,
     edit: StaticEdit,
     out: *mut f64,
     capacity: usize,
@@ -722,13 +861,12 @@ fn static_deform(
             seq.n_frames()
         )));
     }
-    let struct_size = stats_size(stats)?;
+    let struct_size = raw::output_size(stats, "stats")?;
     let need = checked_mul(seq.n_vertices(), 3, "3*V")?;
     if capacity < need {
-        return Err(Error::new(
-            crate::ErrorKind::BufferTooSmall,
-            format!("`out` holds {capacity} doubles, {need} are needed"),
-        ));
+        return Err(Error::buffer_too_small(format!(
+            "`out` holds {capacity} doubles, {need} are needed"
+        )));
     }
     let roi = if roi.is_null() {
         None
@@ -742,19 +880,19 @@ fn static_deform(
         "targets",
     )?;
     let targets: Vec<Vec3> = t.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
-    let options = crate::arap::FrameEditOptions {
+    let options = meshseq::FrameEditOptions {
         kappa: o.kappa,
         tolerance: o.tolerance,
         max_iterations: o.max_iterations,
         anchor_roi_boundary: o.anchor_roi_boundary,
         method,
     };
-    let (result, st) = super::threads::install(|| {
+    let (result, st) = crate::threads::install(|| {
         let editor =
-            crate::arap::FrameEditor::new(seq.connectivity(), seq.frame(frame), roi, h, &options)?;
+            meshseq::FrameEditor::new(seq.connectivity(), seq.frame(frame), roi, h, &options)?;
         editor.deform(&targets, None)
     })?;
     raw::copy_out(result.as_flattened(), out, capacity, "out")?;
-    raw::write_optional(stats, stats_out(&st, struct_size));
+    raw::write_versioned(stats, &stats_out(&st, struct_size), struct_size);
     Ok(())
 }

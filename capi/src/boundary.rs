@@ -3,13 +3,12 @@
 //! and caught panics into `MESHSEQ_ERR_INTERNAL`, poisoning the handle.
 
 use std::any::Any;
-use std::cell::Cell;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use super::last_error;
-use super::status::*;
-use crate::error::{Error, ErrorKind, Result};
+use crate::error::{Error, Result};
+use crate::last_error;
+use crate::status::*;
 
 /// An opaque handle's state shared by all handle kinds: the value and a
 /// poison flag set when a panic escaped an operation on it.
@@ -44,23 +43,29 @@ pub(crate) trait OpaqueMut: Opaque {
     fn handle_mut(&mut self) -> &mut Handle<Self::Inner>;
 }
 
+#[cfg(test)]
 thread_local! {
-    static INJECTED_PANIC: Cell<Option<&'static str>> = const { Cell::new(None) };
+    static INJECTED_PANIC: std::cell::Cell<Option<&'static str>> = const { std::cell::Cell::new(None) };
 }
 
 /// Makes the next call of entry point `entry` on this thread panic inside
-/// the boundary (`None` clears it). For tests of the panic boundary only.
-#[doc(hidden)]
-pub fn inject_panic(entry: Option<&'static str>) {
+/// the boundary (`None` clears it). Compiled into the tests only.
+#[cfg(test)]
+pub(crate) fn inject_panic(entry: Option<&'static str>) {
     INJECTED_PANIC.with(|c| c.set(entry));
 }
 
+/// Where a test's injected panic fires: first thing inside the boundary.
+#[cfg(test)]
 fn fault_point(entry: &'static str) {
     if INJECTED_PANIC.with(|c| c.get()) == Some(entry) {
         INJECTED_PANIC.with(|c| c.set(None));
         panic!("injected panic in {entry}");
     }
 }
+
+#[cfg(not(test))]
+fn fault_point(_entry: &'static str) {}
 
 fn panic_text(payload: &(dyn Any + Send)) -> &str {
     payload
@@ -72,11 +77,11 @@ fn panic_text(payload: &(dyn Any + Send)) -> &str {
 
 fn fail(error: &Error) -> meshseq_status {
     last_error::set(error);
-    status_of(error.kind())
+    error.status()
 }
 
 /// Runs `body` for entry point `entry` (a fallible call without a handle).
-pub(crate) fn call(entry: &'static str, body: impl FnOnce() -> Result<()>) -> meshseq_status {
+pub(crate) fn call(entry: &'static str, body: impl FnOnce() -> Result) -> meshseq_status {
     guarded(entry, None, body)
 }
 
@@ -85,7 +90,7 @@ pub(crate) fn call(entry: &'static str, body: impl FnOnce() -> Result<()>) -> me
 pub(crate) fn call_on<H: Opaque>(
     entry: &'static str,
     ptr: *const H,
-    body: impl FnOnce(&H::Inner) -> Result<()>,
+    body: impl FnOnce(&H::Inner) -> Result,
 ) -> meshseq_status {
     // SAFETY: the caller passes NULL or a pointer obtained from this library's
     // constructor for `H` and not yet freed (the documented contract).
@@ -103,7 +108,7 @@ pub(crate) fn call_on<H: Opaque>(
 pub(crate) fn call_on_mut<H: OpaqueMut>(
     entry: &'static str,
     ptr: *mut H,
-    body: impl FnOnce(&mut H::Inner) -> Result<()>,
+    body: impl FnOnce(&mut H::Inner) -> Result,
 ) -> meshseq_status {
     // SAFETY: the caller passes NULL or a live pointer from this library's
     // constructor for `H`, used by this thread alone during the call (the
@@ -121,7 +126,7 @@ pub(crate) fn call_on_mut<H: OpaqueMut>(
 fn guarded(
     entry: &'static str,
     handle: Option<(&str, &AtomicBool)>,
-    body: impl FnOnce() -> Result<()>,
+    body: impl FnOnce() -> Result,
 ) -> meshseq_status {
     if let Some((name, poisoned)) = handle
         && poisoned.load(Ordering::Acquire)
@@ -160,8 +165,5 @@ pub(crate) fn null_argument(entry: &str, name: &str) -> meshseq_status {
 
 /// The error for a NULL required argument `name` (inside a body).
 pub(crate) fn null(name: &str) -> Error {
-    Error::new(
-        ErrorKind::NullArgument,
-        format!("argument `{name}` is NULL"),
-    )
+    Error::null(name)
 }

@@ -3,12 +3,12 @@
 
 use std::sync::Arc;
 
-use super::boundary::{Handle, Opaque, call, call_on, null};
-use super::laplacian::meshseq_laplacian;
-use super::raw;
-use super::status::meshseq_status;
+use crate::boundary::{Handle, Opaque, call, call_on, null};
 use crate::error::{Error, Result, checked_mul};
-use crate::factor::{Diagonal, Factor, FactorOptions, Ordering, SystemSpec};
+use crate::laplacian::meshseq_laplacian;
+use crate::raw;
+use crate::status::meshseq_status;
+use meshseq::{Diagonal, Factor, FactorOptions, Ordering, SystemSpec};
 
 /// METIS nested dissection of the system's graph (default).
 pub const MESHSEQ_ORDERING_METIS: u32 = 0;
@@ -18,19 +18,28 @@ pub const MESHSEQ_ORDERING_METIS_FRAME_GRAPH: u32 = 1;
 pub const MESHSEQ_ORDERING_AMD: u32 = 2;
 
 /// Options of meshseq_factor_new(). Initialise with meshseq_factor_options_default().
+/// Read during the call only; a value outside the ones listed is MESHSEQ_ERR_INVALID_ARGUMENT.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct meshseq_factor_options {
     /// `sizeof(meshseq_factor_options)`, set by meshseq_factor_options_default().
     pub struct_size: usize,
-    /// MESHSEQ_ORDERING_METIS (default), MESHSEQ_ORDERING_METIS_FRAME_GRAPH or MESHSEQ_ORDERING_AMD.
+    /// MESHSEQ_ORDERING_METIS (default), MESHSEQ_ORDERING_METIS_FRAME_GRAPH or
+    /// MESHSEQ_ORDERING_AMD.
     pub ordering: u32,
     /// 1: supernodal LL^T (default), 0: simplicial.
     pub supernodal: u32,
-    /// 1: parallel dense kernels, 0: sequential (the default is what measured faster). Supernodal
+    /// 1: parallel dense kernels, 0: sequential (default 0, what measured faster). Supernodal
     /// solves use the library's threads for independent subtrees either way.
     pub parallel: u32,
 }
+
+crate::versioned::versioned!(meshseq_factor_options {
+    struct_size,
+    ordering,
+    supernodal,
+    parallel
+});
 
 impl Default for meshseq_factor_options {
     fn default() -> Self {
@@ -84,22 +93,38 @@ impl meshseq_factor_options {
 pub struct meshseq_system {
     /// `sizeof(meshseq_system)`, set by meshseq_system_default().
     pub struct_size: usize,
-    /// alpha >= 0, finite (default 0).
+    /// Weight of the mass M: alpha >= 0, finite (default 0).
     pub alpha: f64,
-    /// d in full: #n doubles >= 0, or NULL.
+    /// d in full: #n_total doubles (n_total = V*K, global index k*V+i), finite and >= 0 (entries
+    /// of held unknowns are ignored); or NULL (default). Not together with the pairs below.
     pub diagonal: *const f64,
-    /// d as (index, weight) pairs added to `diagonal`: #n_diagonal_entries global indices, or NULL.
+    /// d as (index, weight) pairs, summed per index: #n_diagonal_entries uint32_t global indices
+    /// < V*K (held ones are ignored). May be NULL when n_diagonal_entries is 0 (default NULL).
     pub diagonal_indices: *const u32,
-    /// #n_diagonal_entries weights >= 0, or NULL.
+    /// #n_diagonal_entries doubles, finite and >= 0, one per index. May be NULL when
+    /// n_diagonal_entries is 0 (default NULL).
     pub diagonal_weights: *const f64,
-    /// Number of (index, weight) pairs.
+    /// Number of (index, weight) pairs (default 0); nonzero with a non-NULL `diagonal` is
+    /// MESHSEQ_ERR_INVALID_ARGUMENT.
     pub n_diagonal_entries: usize,
-    /// The unknowns to solve for, #n_free strictly increasing global indices, or NULL for all.
+    /// The unknowns to solve for, #n_free strictly increasing uint32_t global indices < V*K,
+    /// or NULL (default) for all.
     /// The others are held at values given at solve time (meshseq_factor_held_rhs()).
     pub free: *const u32,
-    /// Number of free unknowns (ignored when `free` is NULL).
+    /// Number of free unknowns (ignored when `free` is NULL; default 0).
     pub n_free: usize,
 }
+
+crate::versioned::versioned!(meshseq_system {
+    struct_size,
+    alpha,
+    diagonal,
+    diagonal_indices,
+    diagonal_weights,
+    n_diagonal_entries,
+    free,
+    n_free
+});
 
 impl Default for meshseq_system {
     fn default() -> Self {
@@ -136,7 +161,10 @@ fn boxed(f: Factor) -> *mut meshseq_factor {
     }))
 }
 
-/// Fills `opts` with the defaults. @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+/// Fills `opts` with the defaults (and sets `opts->struct_size`).
+///
+/// @param opts Out: the options to initialise (every field is written). Must not be NULL.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_factor_options_default(
     opts: *mut meshseq_factor_options,
@@ -146,8 +174,11 @@ pub extern "C" fn meshseq_factor_options_default(
     })
 }
 
-/// Fills `system` with the defaults (alpha 0, no d, all unknowns free).
-/// @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+/// Fills `system` with the defaults (alpha 0, no d, all unknowns free: every pointer NULL and
+/// every count 0) and sets `system->struct_size`.
+///
+/// @param system Out: the system to initialise (every field is written). Must not be NULL.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_system_default(system: *mut meshseq_system) -> meshseq_status {
     call("meshseq_system_default", || {
@@ -187,13 +218,19 @@ fn diagonal_of<'a>(s: &meshseq_system, n_total: usize) -> Result<Diagonal<'a>> {
 /// unknowns when `system->free` is set): ordering, symbolic analysis and
 /// numeric factorisation.
 ///
-/// @param laplacian The Laplacian (borrowed for the call; the factor keeps what it needs).
-/// @param system    The system (required); its arrays are borrowed for the call.
-/// @param opts      Options, or NULL for the defaults.
-/// @param out       Out: the new factor (release with meshseq_factor_free()). Written only on success.
+/// @param laplacian The Laplacian (borrowed for the call, not changed; the factor keeps what it
+///                  needs, so the Laplacian may be freed first). Must not be NULL.
+/// @param system    The system (required; read during the call only); its arrays are borrowed for
+///                  the call only (the caller may free them on return).
+/// @param opts      Options (read during the call only), or NULL for the defaults.
+/// @param out       Out: the new factor, owned by the caller (release with meshseq_factor_free()).
+///                  Must not be NULL; written only on success.
 /// @return MESHSEQ_OK; MESHSEQ_ERR_NOT_POSITIVE_DEFINITE (the message names the failing unknown as
-///         frame and vertex); MESHSEQ_ERR_INVALID_ARGUMENT (alpha or d negative or not finite,
-///         free list not increasing or out of range, option values); MESHSEQ_ERR_NULL_ARGUMENT.
+///         frame and vertex); MESHSEQ_ERR_INVALID_ARGUMENT (alpha or d negative or not finite, both
+///         a full d and pairs, a diagonal index >= V*K, free list not increasing or out of range,
+///         option values, a struct_size); MESHSEQ_ERR_NULL_ARGUMENT (`laplacian`, `system`, `out`,
+///         or an array of `system` with a nonzero count); MESHSEQ_ERR_SIZE_OVERFLOW;
+///         MESHSEQ_ERR_OUT_OF_MEMORY; MESHSEQ_ERR_POISONED (the Laplacian); MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_factor_new(
     laplacian: *const meshseq_laplacian,
@@ -224,7 +261,7 @@ pub extern "C" fn meshseq_factor_new(
             free,
             n_vertices: Some(lap.sequence().n_vertices()),
         };
-        let factor = super::threads::install(|| Factor::new(&spec, &options))?;
+        let factor = crate::threads::install(|| Factor::new(&spec, &options))?;
         raw::write(out, boxed(factor), "out")
     })
 }
@@ -232,11 +269,19 @@ pub extern "C" fn meshseq_factor_new(
 /// A new factorisation of the same pattern with another alpha and d: the
 /// ordering and symbolic analysis are shared, only the numeric part is redone.
 ///
-/// @param factor   The factor to start from (borrowed; unchanged).
+/// @param factor   The factor to start from (borrowed for the call; not changed). The two factors
+///                 share the analysis by reference counting: either may be freed first. Must not be
+///                 NULL.
 /// @param alpha    alpha >= 0, finite.
-/// @param diagonal d in full (#n_total doubles >= 0), or NULL for d = 0.
-/// @param out      Out: the new factor (release with meshseq_factor_free()). Written only on success.
-/// @return As meshseq_factor_new().
+/// @param diagonal d in full: #n_total doubles (n_total = V*K, global index k*V+i), finite and
+///                 >= 0, read during the call only (entries of held unknowns are ignored); or NULL
+///                 for d = 0. The d of `factor` is not carried over.
+/// @param out      Out: the new factor, owned by the caller (release with meshseq_factor_free()).
+///                 Must not be NULL; written only on success.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_NOT_POSITIVE_DEFINITE (the failing unknown named),
+///         MESHSEQ_ERR_INVALID_ARGUMENT (alpha or an entry of d negative or not finite, named),
+///         MESHSEQ_ERR_NULL_ARGUMENT (`factor` or `out`), MESHSEQ_ERR_OUT_OF_MEMORY,
+///         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_factor_refactor(
     factor: *const meshseq_factor,
@@ -253,12 +298,16 @@ pub extern "C" fn meshseq_factor_refactor(
         } else {
             Diagonal::Full(raw::slice(diagonal, f.n_total(), "diagonal")?)
         };
-        let refactored = super::threads::install(|| f.refactor(alpha, d))?;
+        let refactored = crate::threads::install(|| f.refactor(alpha, d))?;
         raw::write(out, boxed(refactored), "out")
     })
 }
 
-/// Releases a factor. NULL is a no-op.
+/// Releases a factor. NULL is a no-op. Factors made from it by meshseq_factor_refactor() stay
+/// valid.
+///
+/// @param factor The factor to release (owned by the caller until now), or NULL. It must not be in
+///               use by another call; it is invalid afterwards.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_factor_free(factor: *mut meshseq_factor) {
     let _ = call("meshseq_factor_free", || {
@@ -269,10 +318,12 @@ pub extern "C" fn meshseq_factor_free(factor: *mut meshseq_factor) {
 
 /// Dimensions. Any out-pointer may be NULL.
 ///
-/// @param n_free  Out: the number of free unknowns n (the size of solves).
-/// @param n_total Out: V*K, all unknowns of the Laplacian.
-/// @param fill    Out: nnz of the Cholesky factor L (diagonal included).
-/// @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+/// @param factor  The factor (borrowed for the call; not changed). Must not be NULL.
+/// @param n_free  Out (may be NULL): the number of free unknowns n (the size of solves).
+/// @param n_total Out (may be NULL): V*K, all unknowns of the Laplacian.
+/// @param fill    Out (may be NULL): nnz of the Cholesky factor L (diagonal included).
+/// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT (factor NULL; nothing written),
+///         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_factor_dims(
     factor: *const meshseq_factor,
@@ -288,12 +339,17 @@ pub extern "C" fn meshseq_factor_dims(
     })
 }
 
-/// Solves A x = b for `nrhs` columns.
+/// Solves A x = b for `nrhs` columns. Any number of threads may solve with one factor at once.
 ///
-/// @param rhs  #n*nrhs doubles, column-major (n = free unknowns, in increasing global order).
-/// @param out  Out: #n*nrhs doubles, column-major; may not overlap `rhs`.
-/// @param nrhs Number of columns (>= 1).
-/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (nrhs = 0, overlap), MESHSEQ_ERR_NULL_ARGUMENT.
+/// @param factor The factor (borrowed for the call; not changed). Must not be NULL.
+/// @param rhs    b: #n*nrhs doubles, column-major (n = free unknowns, rows in increasing global
+///               order). Read during the call only; must not be NULL.
+/// @param out    Out: x, #n*nrhs doubles, column-major, same rows; may not overlap `rhs` and must
+///               not be NULL. Written only on success.
+/// @param nrhs   Number of columns (>= 1).
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (nrhs = 0, overlap), MESHSEQ_ERR_SIZE_OVERFLOW
+///         (n*nrhs), MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_OUT_OF_MEMORY (workspace),
+///         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_factor_solve_into(
     factor: *const meshseq_factor,
@@ -309,17 +365,23 @@ pub extern "C" fn meshseq_factor_solve_into(
         raw::check_disjoint((rhs, len, "rhs"), (out.cast_const(), len, "out"))?;
         let b = raw::slice(rhs, len, "rhs")?;
         let x = raw::slice_mut(out, len, "out")?;
-        super::threads::install(|| f.solve_into(b, x, nrhs))
+        Ok(crate::threads::install(|| f.solve_into(b, x, nrhs))?)
     })
 }
 
 /// Moves the coupling of held unknowns to a right-hand side:
-/// rhs_free += W[free, held] x_held (what a restricted solve needs).
+/// rhs_free += W[free, held] x_held (what a restricted solve needs; a no-op when all
+/// unknowns are free).
 ///
-/// @param x_full   #n_total*nrhs doubles, column-major; only the held rows are read.
-/// @param rhs_free In/out: #n*nrhs doubles, column-major; updated only on success.
+/// @param factor   The factor (borrowed for the call; not changed). Must not be NULL.
+/// @param x_full   #n_total*nrhs doubles, column-major over all unknowns (row k*V+i); only the held
+///                 rows are read. Read during the call only; must not be NULL.
+/// @param rhs_free In/out: #n*nrhs doubles, column-major (the free unknowns in increasing global
+///                 order); must not overlap `x_full` and must not be NULL. Updated only on success.
 /// @param nrhs     Number of columns (>= 1).
-/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT or MESHSEQ_ERR_NULL_ARGUMENT.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (nrhs = 0, overlap), MESHSEQ_ERR_SIZE_OVERFLOW,
+///         MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_OUT_OF_MEMORY, MESHSEQ_ERR_POISONED or
+///         MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_factor_held_rhs(
     factor: *const meshseq_factor,

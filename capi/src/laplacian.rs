@@ -2,17 +2,17 @@
 
 use std::sync::{Arc, OnceLock};
 
-use super::boundary::{Handle, Opaque, call, call_on, null};
-use super::raw;
-use super::sequence::{MESHSEQ_DEGENERATE_FAIL, MESHSEQ_DEGENERATE_SKIP, meshseq_sequence};
-use super::status::meshseq_status;
-use crate::duals::SpatialDual;
+use crate::boundary::{Handle, Opaque, call, call_on, null};
 use crate::error::{Error, Result};
-use crate::operator::{Laplacian, LaplacianOptions};
-use crate::quadrature::{DEFAULT_TOLERANCE, Quadrature};
-use crate::sequence::DegeneratePolicy;
-use crate::sparse::CsrMatrix;
-use crate::weighting::{DEFAULT_GAUSSIAN_RADIUS, DEFAULT_GAUSSIAN_SIGMA, Weighting};
+use crate::raw;
+use crate::sequence::{MESHSEQ_DEGENERATE_FAIL, MESHSEQ_DEGENERATE_SKIP, meshseq_sequence};
+use crate::status::*;
+use meshseq::CsrMatrix;
+use meshseq::DegeneratePolicy;
+use meshseq::Quadrature;
+use meshseq::SpatialDual;
+use meshseq::{DEFAULT_GAUSSIAN_RADIUS, DEFAULT_GAUSSIAN_SIGMA, Weighting};
+use meshseq::{Laplacian, LaplacianOptions};
 
 /// Spatial weights from the circumcentric dual: cot/2 integrated over time (default).
 pub const MESHSEQ_SPATIAL_DUAL_COTANGENT: u32 = 0;
@@ -47,21 +47,25 @@ pub const MESHSEQ_FORMAT_CSR: u32 = 0;
 pub const MESHSEQ_FORMAT_CSC: u32 = 1;
 
 /// Options of meshseq_laplacian_new(). Initialise with
-/// meshseq_laplacian_options_default(), then change fields.
+/// meshseq_laplacian_options_default(), then change fields. Read during the call only. An
+/// enum field outside its MESHSEQ_ family is MESHSEQ_ERR_INVALID_ARGUMENT, naming the field.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct meshseq_laplacian_options {
     /// `sizeof(meshseq_laplacian_options)`, set by meshseq_laplacian_options_default().
     pub struct_size: usize,
-    /// Time scale of the metric diag(beta, 1, 1, 1); finite and > 0 (default 1).
+    /// Time scale of the metric diag(beta, 1, 1, 1): a vertex's time coordinate is sqrt(beta) t,
+    /// so beta is in (length unit / time unit)^2; finite and > 0 (default 1).
     pub beta: f64,
     /// MESHSEQ_SPATIAL_DUAL_COTANGENT (default) or MESHSEQ_SPATIAL_DUAL_BARYCENTRIC.
     pub spatial_dual: u32,
     /// MESHSEQ_QUADRATURE_ADAPTIVE (default) or MESHSEQ_QUADRATURE_FIXED.
     pub quadrature: u32,
-    /// Relative tolerance of the adaptive quadrature (default 1e-10).
+    /// Relative tolerance of the adaptive quadrature, finite and > 0 (default 1e-10); used by
+    /// MESHSEQ_QUADRATURE_ADAPTIVE only.
     pub quadrature_tolerance: f64,
-    /// Nodes per half interval of the fixed quadrature, 1..16 (default 4).
+    /// Nodes per half interval of the fixed quadrature, 1..16 (default 4); used by
+    /// MESHSEQ_QUADRATURE_FIXED only.
     pub quadrature_nodes: u32,
     /// MESHSEQ_DEGENERATE_FAIL (default): a degenerate triangle accepted by the
     /// sequence, or a non-converging integral, is an error; MESHSEQ_DEGENERATE_SKIP:
@@ -78,6 +82,19 @@ pub struct meshseq_laplacian_options {
     pub gaussian_radius: u32,
 }
 
+crate::versioned::versioned!(meshseq_laplacian_options {
+    struct_size,
+    beta,
+    spatial_dual,
+    quadrature,
+    quadrature_tolerance,
+    quadrature_nodes,
+    degenerate_policy,
+    weighting,
+    gaussian_sigma,
+    gaussian_radius
+});
+
 impl Default for meshseq_laplacian_options {
     fn default() -> Self {
         meshseq_laplacian_options {
@@ -85,7 +102,7 @@ impl Default for meshseq_laplacian_options {
             beta: 1.0,
             spatial_dual: MESHSEQ_SPATIAL_DUAL_COTANGENT,
             quadrature: MESHSEQ_QUADRATURE_ADAPTIVE,
-            quadrature_tolerance: DEFAULT_TOLERANCE,
+            quadrature_tolerance: Quadrature::DEFAULT_TOLERANCE,
             quadrature_nodes: 4,
             degenerate_policy: MESHSEQ_DEGENERATE_FAIL,
             weighting: MESHSEQ_WEIGHTING_DEC,
@@ -161,19 +178,20 @@ pub(crate) fn weighting(kind: u32, sigma: f64, radius: u32) -> Result<Weighting>
 
 /// A read-only view of a sparse matrix owned by a handle: CSR (row `i` holds
 /// columns `indices[indptr[i]..indptr[i+1]]`, sorted) or CSC (the same with
-/// rows and columns exchanged). Valid until the handle is freed.
+/// rows and columns exchanged). Owned by the Laplacian: valid until it is freed.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct meshseq_sparse_view {
-    /// Number of rows (= columns).
+    /// Number of rows (= columns), V*K.
     pub n: usize,
-    /// Number of stored entries (explicit zeros included).
+    /// Number of stored entries (explicit zeros included), indptr[n].
     pub nnz: usize,
-    /// #n+1 offsets.
+    /// #n+1 size_t offsets into `indices` and `values` (indptr[0] = 0, indptr[n] = nnz).
     pub indptr: *const usize,
-    /// #nnz row or column indices (uint32_t).
+    /// #nnz uint32_t global indices k*V+i: the column of each entry (CSR) or its row (CSC),
+    /// increasing within a row (column).
     pub indices: *const u32,
-    /// #nnz values.
+    /// #nnz doubles, the entries, aligned with `indices`.
     pub values: *const f64,
 }
 
@@ -222,8 +240,8 @@ impl Opaque for meshseq_laplacian {
 
 /// Fills `opts` with the defaults (and sets `opts->struct_size`).
 ///
-/// @param opts Out: the options to initialise. Must not be NULL.
-/// @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+/// @param opts Out: the options to initialise (every field is written). Must not be NULL.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_laplacian_options_default(
     opts: *mut meshseq_laplacian_options,
@@ -236,15 +254,18 @@ pub extern "C" fn meshseq_laplacian_options_default(
 /// Builds the 3D+t operator of a sequence: temporal lengths, dual measures,
 /// the stiffness W, mass M, L and Delta_u (frame-major, #V*K unknowns).
 ///
-/// @param sequence The sequence (borrowed for the call; the Laplacian keeps
-///                 what it needs, so the sequence may be freed first).
-/// @param opts     Options, or NULL for the defaults.
-/// @param out      Out: the new Laplacian (release with meshseq_laplacian_free()). Written only on success.
+/// @param sequence The sequence (borrowed for the call, not changed; the Laplacian keeps what it
+///                 needs, so the sequence may be freed first). Must not be NULL.
+/// @param opts     Options (read during the call only), or NULL for the defaults.
+/// @param out      Out: the new Laplacian, owned by the caller (release with
+///                 meshseq_laplacian_free()). Must not be NULL; written only on success.
 /// @return MESHSEQ_OK; MESHSEQ_ERR_INVALID_ARGUMENT (beta not finite and > 0, bad option value,
-///         tolerance, node count; the message names it); MESHSEQ_ERR_ZERO_AREA_TRIANGLE or
-///         MESHSEQ_ERR_COLLAPSING_TRIANGLE (a degenerate triangle the sequence accepted under skip,
-///         with the fail policy here); MESHSEQ_ERR_QUADRATURE_NOT_CONVERGED (triangle and interval
-///         named); MESHSEQ_ERR_NULL_ARGUMENT; MESHSEQ_ERR_POISONED; MESHSEQ_ERR_OUT_OF_MEMORY.
+///         tolerance, node count, struct_size; the message names it);
+///         MESHSEQ_ERR_ZERO_AREA_TRIANGLE or MESHSEQ_ERR_COLLAPSING_TRIANGLE (a degenerate triangle
+///         the sequence accepted under skip, with the fail policy here);
+///         MESHSEQ_ERR_QUADRATURE_NOT_CONVERGED (triangle and interval named);
+///         MESHSEQ_ERR_NULL_ARGUMENT; MESHSEQ_ERR_SIZE_OVERFLOW; MESHSEQ_ERR_OUT_OF_MEMORY;
+///         MESHSEQ_ERR_POISONED (the sequence); MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_laplacian_new(
     sequence: *const meshseq_sequence,
@@ -258,7 +279,7 @@ pub extern "C" fn meshseq_laplacian_new(
         let options =
             raw::options(opts, meshseq_laplacian_options::default(), "opts")?.to_rust()?;
         let seq = seq.clone();
-        let laplacian = super::threads::install(move || Laplacian::new(seq, &options))?;
+        let laplacian = crate::threads::install(move || Laplacian::new(seq, &options))?;
         let state = LaplacianState {
             laplacian: Arc::new(laplacian),
             unsymmetric_csc: OnceLock::new(),
@@ -271,7 +292,10 @@ pub extern "C" fn meshseq_laplacian_new(
 }
 
 /// Releases a Laplacian. NULL is a no-op. Factorisations and sessions built
-/// from it stay valid.
+/// from it stay valid; the views meshseq_laplacian_view() gave become invalid.
+///
+/// @param laplacian The Laplacian to release (owned by the caller until now), or NULL. It must not
+///                  be in use by another call; it is invalid afterwards.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_laplacian_free(laplacian: *mut meshseq_laplacian) {
     let _ = call("meshseq_laplacian_free", || {
@@ -282,15 +306,16 @@ pub extern "C" fn meshseq_laplacian_free(laplacian: *mut meshseq_laplacian) {
 
 /// Dimensions. Any out-pointer may be NULL.
 ///
-/// @param laplacian  The Laplacian (borrowed).
-/// @param n_vertices Out: V.
-/// @param n_frames   Out: K.
-/// @param n          Out: V*K, the number of rows (= columns) of W, L and Delta_u.
-/// @param nnz       Out: stored entries of each of them, VK + 2EK + 2V sum_{d=1..R} (K-d) with R
-///                  the temporal band radius (meshseq_laplacian_band(); VK + 2EK + 2V(K-1) for
-///                  R = 1), explicit zeros kept.
-/// @param block_nnz Out: stored entries of one spatial block L^(k), V + 2E.
-/// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT or MESHSEQ_ERR_POISONED.
+/// @param laplacian  The Laplacian (borrowed for the call; not changed). Must not be NULL.
+/// @param n_vertices Out (may be NULL): V.
+/// @param n_frames   Out (may be NULL): K.
+/// @param n          Out (may be NULL): V*K, the number of rows (= columns) of W, L and Delta_u.
+/// @param nnz        Out (may be NULL): stored entries of each of them, VK + 2EK + 2V sum_{d=1..R}
+///                   (K-d) with R the temporal band radius (meshseq_laplacian_band(); VK + 2EK +
+///                   2V(K-1) for R = 1), explicit zeros kept.
+/// @param block_nnz  Out (may be NULL): stored entries of one spatial block L^(k), V + 2E.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT (laplacian NULL; nothing written),
+///         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_laplacian_dims(
     laplacian: *const meshseq_laplacian,
@@ -331,10 +356,9 @@ fn export_into(
         ("values", values_capacity, m.nnz()),
     ] {
         if cap < need {
-            return Err(Error::new(
-                crate::ErrorKind::BufferTooSmall,
-                format!("`{name}` holds {cap} elements, {need} are needed"),
-            ));
+            return Err(Error::buffer_too_small(format!(
+                "`{name}` holds {cap} elements, {need} are needed"
+            )));
         }
     }
     for (name, ptr) in [
@@ -354,14 +378,20 @@ fn export_into(
 /// Copies W, L or Delta_u in CSR or CSC form into caller buffers. Query the
 /// sizes with meshseq_laplacian_dims(): #n+1 offsets, #nnz indices and values.
 ///
-/// @param laplacian The Laplacian (borrowed).
-/// @param matrix    MESHSEQ_MATRIX_STIFFNESS, _SYMMETRIC or _UNSYMMETRIC.
-/// @param format    MESHSEQ_FORMAT_CSR or MESHSEQ_FORMAT_CSC.
-/// @param indptr    Out: #n+1 offsets (size_t); capacity in `indptr_capacity`.
-/// @param indices   Out: #nnz indices (uint32_t, global k*V+i); capacity in `indices_capacity`.
-/// @param values    Out: #nnz values; capacity in `values_capacity`.
-/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (matrix or format), MESHSEQ_ERR_BUFFER_TOO_SMALL
-///         or MESHSEQ_ERR_NULL_ARGUMENT; on failure nothing is written.
+/// @param laplacian        The Laplacian (borrowed for the call; not changed). Must not be NULL.
+/// @param matrix           MESHSEQ_MATRIX_STIFFNESS, _SYMMETRIC or _UNSYMMETRIC.
+/// @param format           MESHSEQ_FORMAT_CSR or MESHSEQ_FORMAT_CSC.
+/// @param indptr           Out: receives #n+1 size_t offsets (n = V*K). Must not be NULL.
+/// @param indptr_capacity  Number of size_t `indptr` holds (>= n+1).
+/// @param indices          Out: receives #nnz uint32_t global indices k*V+i: the column of each
+///                         entry (CSR) or its row (CSC), increasing within a row (column). Must not
+///                         be NULL.
+/// @param indices_capacity Number of uint32_t `indices` holds (>= nnz).
+/// @param values           Out: receives #nnz doubles, aligned with `indices`. Must not be NULL.
+/// @param values_capacity  Number of doubles `values` holds (>= nnz).
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (matrix or format),
+///         MESHSEQ_ERR_BUFFER_TOO_SMALL (the buffer named), MESHSEQ_ERR_NULL_ARGUMENT,
+///         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL; on failure nothing is written.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_laplacian_export(
     laplacian: *const meshseq_laplacian,
@@ -391,11 +421,16 @@ pub extern "C" fn meshseq_laplacian_export(
 /// A borrowed, read-only view of W, L or Delta_u in CSR or CSC form, valid
 /// until the Laplacian is freed (no copy).
 ///
-/// @param laplacian The Laplacian (borrowed; must outlive every use of the view).
+/// @param laplacian The Laplacian (borrowed; not changed: the first CSC view of Delta_u computes
+///                  and keeps its transpose inside). It owns the arrays of the view, which stay
+///                  valid until meshseq_laplacian_free(). Must not be NULL.
 /// @param matrix    MESHSEQ_MATRIX_STIFFNESS, _SYMMETRIC or _UNSYMMETRIC.
 /// @param format    MESHSEQ_FORMAT_CSR or MESHSEQ_FORMAT_CSC.
-/// @param out       Out: the view.
-/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT or MESHSEQ_ERR_NULL_ARGUMENT.
+/// @param out       Out: the view (n = V*K, nnz and three pointers into the Laplacian's storage:
+///                  never write through them or free them). Must not be NULL; written only on
+///                  success.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (matrix or format), MESHSEQ_ERR_NULL_ARGUMENT,
+///         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_laplacian_view(
     laplacian: *const meshseq_laplacian,
@@ -416,9 +451,14 @@ pub extern "C" fn meshseq_laplacian_view(
     })
 }
 
-/// Copies the mass (vertex dual measures) m, #V*K doubles, frame-major.
+/// Copies the mass (vertex dual measures, the diagonal of M) m, #V*K doubles, frame-major:
+/// entry k*V+i for vertex i of frame k (all 1 under the uniform weightings).
 ///
-/// @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL or MESHSEQ_ERR_NULL_ARGUMENT.
+/// @param laplacian The Laplacian (borrowed for the call; not changed). Must not be NULL.
+/// @param out       Out: receives #V*K doubles. Must not be NULL.
+/// @param capacity  Number of doubles `out` holds (>= V*K).
+/// @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL, MESHSEQ_ERR_NULL_ARGUMENT,
+///         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL; on failure nothing is written.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_laplacian_mass(
     laplacian: *const meshseq_laplacian,
@@ -430,10 +470,14 @@ pub extern "C" fn meshseq_laplacian_mass(
     })
 }
 
-/// Copies the spatial edge weights w, #K*E doubles, frame-major; edges in the
-/// order of meshseq_sequence_edges().
+/// Copies the spatial edge weights w, #K*E doubles, frame-major (entry k*E+e for edge e of
+/// frame k); edges in the order of meshseq_sequence_edges().
 ///
-/// @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL or MESHSEQ_ERR_NULL_ARGUMENT.
+/// @param laplacian The Laplacian (borrowed for the call; not changed). Must not be NULL.
+/// @param out       Out: receives #K*E doubles. Must not be NULL.
+/// @param capacity  Number of doubles `out` holds (>= K*E).
+/// @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL, MESHSEQ_ERR_NULL_ARGUMENT,
+///         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL; on failure nothing is written.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_laplacian_spatial_weights(
     laplacian: *const meshseq_laplacian,
@@ -451,7 +495,11 @@ pub extern "C" fn meshseq_laplacian_spatial_weights(
 /// frames k and k+d. With R = 1 (MESHSEQ_WEIGHTING_DEC, MESHSEQ_WEIGHTING_UNIFORM) these are
 /// exactly #(K-1)*V doubles.
 ///
-/// @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL (nothing written) or MESHSEQ_ERR_NULL_ARGUMENT.
+/// @param laplacian The Laplacian (borrowed for the call; not changed). Must not be NULL.
+/// @param out       Out: receives #n_temporal doubles. Must not be NULL.
+/// @param capacity  Number of doubles `out` holds (>= n_temporal).
+/// @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL, MESHSEQ_ERR_NULL_ARGUMENT,
+///         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL; on failure nothing is written.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_laplacian_temporal_weights(
     laplacian: *const meshseq_laplacian,
@@ -477,9 +525,19 @@ fn frame_index(s: &LaplacianState, k: usize, n_blocks: usize, what: &str) -> Res
 /// in CSR form: #V+1 offsets, #block_nnz (see meshseq_laplacian_dims())
 /// local vertex indices and values.
 ///
-/// @param frame Frame k < K.
-/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (frame), MESHSEQ_ERR_BUFFER_TOO_SMALL or
-///         MESHSEQ_ERR_NULL_ARGUMENT; on failure nothing is written.
+/// @param laplacian        The Laplacian (borrowed for the call; not changed). Must not be NULL.
+/// @param frame            Frame k < K.
+/// @param indptr           Out: receives #V+1 size_t offsets. Must not be NULL.
+/// @param indptr_capacity  Number of size_t `indptr` holds (>= V+1).
+/// @param indices          Out: receives #block_nnz uint32_t local vertex indices (< V), increasing
+///                         within a row. Must not be NULL.
+/// @param indices_capacity Number of uint32_t `indices` holds (>= block_nnz).
+/// @param values           Out: receives #block_nnz doubles, aligned with `indices`. Must not be
+///                         NULL.
+/// @param values_capacity  Number of doubles `values` holds (>= block_nnz).
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (frame), MESHSEQ_ERR_BUFFER_TOO_SMALL (the
+///         buffer named), MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL;
+///         on failure nothing is written.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_laplacian_spatial_block(
     laplacian: *const meshseq_laplacian,
@@ -510,9 +568,13 @@ pub extern "C" fn meshseq_laplacian_spatial_block(
 /// k+1, D[k][i] = wt[k][i] / sqrt(m[k][i] m[k+1][i]), #V doubles. With a band radius R > 1
 /// the blocks coupling frames k and k+d are copied by meshseq_laplacian_temporal_band_block().
 ///
-/// @param interval k < K-1.
-/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (interval), MESHSEQ_ERR_BUFFER_TOO_SMALL or
-///         MESHSEQ_ERR_NULL_ARGUMENT.
+/// @param laplacian The Laplacian (borrowed for the call; not changed). Must not be NULL.
+/// @param interval  k < K-1.
+/// @param out       Out: receives #V doubles, entry i for vertex i. Must not be NULL.
+/// @param capacity  Number of doubles `out` holds (>= V).
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (interval), MESHSEQ_ERR_BUFFER_TOO_SMALL,
+///         MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL; on failure
+///         nothing is written.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_laplacian_temporal_block(
     laplacian: *const meshseq_laplacian,
@@ -533,12 +595,16 @@ pub extern "C" fn meshseq_laplacian_temporal_block(
 
 /// y = A x for `nrhs` columns, A one of W, L, Delta_u.
 ///
-/// @param matrix MESHSEQ_MATRIX_STIFFNESS, _SYMMETRIC or _UNSYMMETRIC.
-/// @param x      #n*nrhs doubles, column-major (n = V*K). Borrowed for the call.
-/// @param y      Out: #n*nrhs doubles, column-major; must not overlap `x`.
-/// @param nrhs   Number of columns (>= 1).
+/// @param laplacian The Laplacian (borrowed for the call; not changed). Must not be NULL.
+/// @param matrix    MESHSEQ_MATRIX_STIFFNESS, _SYMMETRIC or _UNSYMMETRIC.
+/// @param x         #n*nrhs doubles, column-major (n = V*K; row k*V+i is vertex i of frame k). Read
+///                  during the call only; must not be NULL.
+/// @param y         Out: #n*nrhs doubles, column-major, same rows; must not overlap `x` and must
+///                  not be NULL. Written only on success.
+/// @param nrhs      Number of columns (>= 1).
 /// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (matrix, nrhs = 0, overlapping buffers),
-///         MESHSEQ_ERR_SIZE_OVERFLOW or MESHSEQ_ERR_NULL_ARGUMENT.
+///         MESHSEQ_ERR_SIZE_OVERFLOW (n*nrhs), MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or
+///         MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_laplacian_apply(
     laplacian: *const meshseq_laplacian,
@@ -556,19 +622,20 @@ pub extern "C" fn meshseq_laplacian_apply(
         raw::check_disjoint((x, len, "x"), (y.cast_const(), len, "y"))?;
         let xs = raw::slice(x, len, "x")?;
         let ys = raw::slice_mut(y, len, "y")?;
-        super::threads::install(|| m.mul_dense(xs, ys, nrhs))
+        Ok(crate::threads::install(|| m.mul_dense(xs, ys, nrhs))?)
     })
 }
 
 /// The temporal band of the operator: temporal edges couple vertex i of frames k and k+d for
 /// d = 1..R, k+d < K. Any out-pointer may be NULL.
 ///
-/// @param laplacian  The Laplacian (borrowed).
-/// @param radius     Out: the effective band radius R = min(r, K-1) (1 for
+/// @param laplacian  The Laplacian (borrowed for the call; not changed). Must not be NULL.
+/// @param radius     Out (may be NULL): the effective band radius R = min(r, K-1) (1 for
 ///                   MESHSEQ_WEIGHTING_DEC and MESHSEQ_WEIGHTING_UNIFORM).
-/// @param n_temporal Out: the number of temporal weights, V * sum_{d=1..R} (K-d)
+/// @param n_temporal Out (may be NULL): the number of temporal weights, V * sum_{d=1..R} (K-d)
 ///                   (meshseq_laplacian_temporal_weights()).
-/// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT or MESHSEQ_ERR_POISONED.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT (laplacian NULL; nothing written),
+///         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_laplacian_band(
     laplacian: *const meshseq_laplacian,
@@ -586,13 +653,15 @@ pub extern "C" fn meshseq_laplacian_band(
 /// Copies the diagonal block of L coupling frames k and k+d: L[(k,i),(k+d,i)], #V doubles
 /// (d = 1 gives meshseq_laplacian_temporal_block()).
 ///
-/// @param laplacian The Laplacian (borrowed).
+/// @param laplacian The Laplacian (borrowed for the call; not changed). Must not be NULL.
 /// @param interval  First frame k, with k + offset < K.
 /// @param offset    d, 1 <= d <= R (meshseq_laplacian_band()).
-/// @param out       Out: #V doubles, owned by the caller; nothing is written on failure.
+/// @param out       Out: #V doubles (entry i for vertex i), owned by the caller; must not be NULL.
+///                  Nothing is written on failure.
 /// @param capacity  Capacity of `out` in doubles (>= V).
 /// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (offset outside the band, or k + d >= K),
-///         MESHSEQ_ERR_BUFFER_TOO_SMALL or MESHSEQ_ERR_NULL_ARGUMENT.
+///         MESHSEQ_ERR_BUFFER_TOO_SMALL, MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or
+///         MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_laplacian_temporal_band_block(
     laplacian: *const meshseq_laplacian,

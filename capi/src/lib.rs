@@ -1,13 +1,23 @@
-//! The C ABI (see `include/meshseq.h`, generated from this module by cbindgen).
+//! The C ABI of meshseq: `libmeshseq.so` / `libmeshseq.a` and the header
+//! `include/meshseq.h`, generated from this crate by cbindgen.
 //!
-//! This module is the only place with `unsafe` code and raw pointers. Every
-//! entry point runs through the panic boundary in [`boundary`]: errors become
-//! `meshseq_status` codes with a thread-local detail message, panics become
+//! This crate is for C callers only: its library is built as a `cdylib` and
+//! a `staticlib`, so it has no Rust API (Rust code uses the `meshseq` crate
+//! itself). It is the one place with raw pointers: they become slices and
+//! references in [`raw`] and [`boundary`], under the contract each entry point
+//! documents. Every entry point runs through the panic boundary in
+//! [`boundary`]: errors become `meshseq_status` codes with a thread-local
+//! detail message ([`error`], [`last_error`]), panics become
 //! `MESHSEQ_ERR_INTERNAL` and poison the handle involved.
+//!
+//! One file per handle: [`sequence`], [`laplacian`], [`factor`], [`arap`]
+//! (with [`key_frame`]'s options); [`status`] holds the codes and [`threads`]
+//! the thread pool.
 #![allow(non_camel_case_types)]
 
 pub mod arap;
 mod boundary;
+mod error;
 pub mod factor;
 pub mod key_frame;
 pub mod laplacian;
@@ -16,11 +26,16 @@ mod raw;
 pub mod sequence;
 pub mod status;
 mod threads;
+mod versioned;
+
+#[cfg(test)]
+mod tests;
 
 use std::ffi::c_char;
 
 use boundary::call;
-pub use boundary::inject_panic;
+#[cfg(test)]
+pub(crate) use boundary::inject_panic;
 use status::meshseq_status;
 
 /// Major version of this header (`MAJOR.MINOR.PATCH`).
@@ -48,26 +63,35 @@ pub extern "C" fn meshseq_abi_version() -> u32 {
 
 /// A static NUL-terminated description of `status` ("unknown status code"
 /// for a value that is not a status). Never NULL.
+///
+/// @param status Any value, a meshseq_status or not.
+/// @return The description: static storage, valid for the life of the process, never to be freed.
+///         This call cannot fail and does not change the last error message.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_status_str(status: meshseq_status) -> *const c_char {
     status::describe(status).as_ptr().cast()
 }
 
 /// The detail message of the calling thread's last failed call (which face,
-/// which frame, which argument), or "" if none failed yet. Never NULL; valid
-/// until the next failing call on this thread.
+/// which frame, which argument), or "" if none failed yet. Never NULL.
+///
+/// @return A NUL-terminated string owned by the library (thread-local, never to be freed), valid
+///         until the next failing call on this thread. This call cannot fail.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_last_error_message() -> *const c_char {
     last_error::as_ptr()
 }
 
-/// Copies the calling thread's last error message into `buf`.
+/// Copies the calling thread's last error message into `buf`. A size query is
+/// `meshseq_last_error_copy(NULL, 0, &needed)`. This call does not change the last error message.
 ///
-/// @param buf    Out: `len` chars; receives the NUL-terminated message. May be NULL when `len` is 0.
-/// @param len    Capacity of `buf` in chars.
-/// @param needed Out (may be NULL): the size the message needs, NUL included.
-/// @return MESHSEQ_OK, or MESHSEQ_ERR_BUFFER_TOO_SMALL (then `buf` is untouched; `needed` is set).
-///         This call does not change the last error message.
+/// @param buf    Out: `len` chars; receives the NUL-terminated message, written only on MESHSEQ_OK.
+///               May be NULL when `len` is 0.
+/// @param len    Capacity of `buf` in chars, NUL included.
+/// @param needed Out (may be NULL): the size the message needs in chars, NUL included. Written
+///               whatever the status (so that a size query works).
+/// @return MESHSEQ_OK; MESHSEQ_ERR_BUFFER_TOO_SMALL (`len` < the size needed; `buf` untouched);
+///         MESHSEQ_ERR_NULL_ARGUMENT (`buf` NULL with a `len` large enough; `buf` untouched).
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_last_error_copy(
     buf: *mut c_char,
@@ -90,7 +114,9 @@ pub extern "C" fn meshseq_last_error_copy(
 /// ARAP); 0 means one per core. Results never depend on it. Thread-safe;
 /// calls already running keep their pool.
 ///
-/// @return MESHSEQ_OK or MESHSEQ_ERR_INTERNAL (the threads could not be started).
+/// @param n Number of worker threads, or 0 for one per core.
+/// @return MESHSEQ_OK or MESHSEQ_ERR_INTERNAL (the threads could not be started; the previous pool
+///         stays in use).
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_set_num_threads(n: usize) -> meshseq_status {
     call("meshseq_set_num_threads", || threads::set_num_threads(n))
@@ -99,7 +125,7 @@ pub extern "C" fn meshseq_set_num_threads(n: usize) -> meshseq_status {
 /// The number of threads parallel work uses now.
 ///
 /// @param out Out: the thread count. Must not be NULL.
-/// @return MESHSEQ_OK or MESHSEQ_ERR_NULL_ARGUMENT.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_get_num_threads(out: *mut usize) -> meshseq_status {
     call("meshseq_get_num_threads", || {
@@ -108,14 +134,14 @@ pub extern "C" fn meshseq_get_num_threads(out: *mut usize) -> meshseq_status {
 }
 
 #[cfg(test)]
-mod tests {
+mod version_tests {
     #[test]
     fn header_version_matches_the_crate() {
         let v = format!(
             "{}.{}.{}",
-            super::MESHSEQ_VERSION_MAJOR,
-            super::MESHSEQ_VERSION_MINOR,
-            super::MESHSEQ_VERSION_PATCH
+            crate::MESHSEQ_VERSION_MAJOR,
+            crate::MESHSEQ_VERSION_MINOR,
+            crate::MESHSEQ_VERSION_PATCH
         );
         assert_eq!(v, env!("CARGO_PKG_VERSION"));
     }

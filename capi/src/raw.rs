@@ -3,8 +3,10 @@
 
 use std::mem::size_of;
 
-use super::boundary::null;
-use crate::error::{Error, ErrorKind, Result, checked_mul};
+use crate::boundary::null;
+use crate::error::{Error, Result, checked_mul};
+use crate::status::*;
+use crate::versioned::{Versioned, check_size};
 
 /// Refuses arrays whose byte size exceeds `isize::MAX` (no Rust slice, and
 /// no real allocation, can be that large).
@@ -12,7 +14,7 @@ fn check_byte_size<T>(len: usize, name: &str) -> Result<()> {
     let bytes = checked_mul(len, size_of::<T>(), name)?;
     if bytes > isize::MAX as usize {
         return Err(Error::new(
-            ErrorKind::SizeOverflow,
+            MESHSEQ_ERR_SIZE_OVERFLOW,
             format!(
                 "`{name}`: {len} elements of {} bytes exceed the largest possible array",
                 size_of::<T>()
@@ -56,10 +58,10 @@ pub(crate) fn slice_mut<'a, T>(ptr: *mut T, len: usize, name: &str) -> Result<&'
 /// `MESHSEQ_ERR_BUFFER_TOO_SMALL` (buffer untouched) when it does not fit.
 pub(crate) fn copy_out<T: Copy>(src: &[T], dst: *mut T, cap: usize, name: &str) -> Result<()> {
     if cap < src.len() {
-        return Err(Error::new(
-            ErrorKind::BufferTooSmall,
-            format!("`{name}` holds {cap} elements, {} are needed", src.len()),
-        ));
+        return Err(Error::buffer_too_small(format!(
+            "`{name}` holds {cap} elements, {} are needed",
+            src.len()
+        )));
     }
     slice_mut(dst, src.len(), name)?.copy_from_slice(src);
     Ok(())
@@ -68,10 +70,10 @@ pub(crate) fn copy_out<T: Copy>(src: &[T], dst: *mut T, cap: usize, name: &str) 
 /// As [`copy_out`], rounding doubles to floats.
 pub(crate) fn copy_out_f32(src: &[f64], dst: *mut f32, cap: usize, name: &str) -> Result<()> {
     if cap < src.len() {
-        return Err(Error::new(
-            ErrorKind::BufferTooSmall,
-            format!("`{name}` holds {cap} elements, {} are needed", src.len()),
-        ));
+        return Err(Error::buffer_too_small(format!(
+            "`{name}` holds {cap} elements, {} are needed",
+            src.len()
+        )));
     }
     let out = slice_mut(dst, src.len(), name)?;
     out.iter_mut().zip(src).for_each(|(o, &x)| *o = x as f32);
@@ -106,31 +108,52 @@ pub(crate) fn write_optional<T>(ptr: *mut T, value: T) {
     }
 }
 
-/// Reads an options struct whose first field is `size_t struct_size`: NULL
-/// gives `default`; a smaller (older) struct keeps the defaults of the fields
-/// it lacks; a larger (newer) one is refused.
-///
-/// `T` must be `repr(C)` with only integer and floating-point fields, so any
-/// byte pattern the caller supplies is a valid `T`.
-pub(crate) fn options<T: Copy>(ptr: *const T, default: T, name: &str) -> Result<T> {
+/// Reads an options struct (see [`versioned`](crate::versioned)): NULL gives
+/// `default`; an older, smaller struct keeps the defaults of the fields it
+/// lacks; a size that is not a field boundary, or larger than this library's
+/// struct, is refused.
+pub(crate) fn options<T: Versioned>(ptr: *const T, default: T, name: &str) -> Result<T> {
     if ptr.is_null() {
         return Ok(default);
     }
     let size = struct_size(ptr).unwrap_or(0);
-    if size < size_of::<usize>() || size > size_of::<T>() {
-        return Err(Error::invalid_argument(format!(
-            "`{name}`.struct_size is {size}; this library's struct is {} bytes (set it with the _options_default function)",
-            size_of::<T>()
-        )));
-    }
+    check_size::<T>(size, name)?;
     let mut out = default;
     // SAFETY: `size` bytes of the caller's struct are readable (its own
-    // struct_size says so), `size <= size_of::<T>()` so they fit in `out`, and
-    // `T` accepts any byte pattern (integer and float fields only).
+    // struct_size says so), `size <= size_of::<T>()` (a valid size) so they fit
+    // in `out`, and `T` accepts any byte pattern (`Versioned`: integer, float
+    // and pointer fields only).
     unsafe {
         std::ptr::copy_nonoverlapping(ptr.cast::<u8>(), (&raw mut out).cast::<u8>(), size);
     }
     Ok(out)
+}
+
+/// The `struct_size` of an output struct at `ptr` (argument `name`), checked:
+/// what [`write_versioned`] will write. NULL gives this library's size.
+pub(crate) fn output_size<T: Versioned>(ptr: *const T, name: &str) -> Result<usize> {
+    let size = struct_size(ptr).unwrap_or(size_of::<T>());
+    check_size::<T>(size, name)?;
+    Ok(size)
+}
+
+/// Writes the first `size` bytes of `value` (a size from [`output_size`])
+/// through `ptr` when it is not NULL; the caller's `struct_size` is kept.
+pub(crate) fn write_versioned<T: Versioned>(ptr: *mut T, value: &T, size: usize) {
+    if ptr.is_null() {
+        return;
+    }
+    debug_assert!(size >= size_of::<usize>() && size <= size_of::<T>());
+    // SAFETY: the caller's struct has `size` writable bytes (its struct_size,
+    // checked by `output_size`, says so); we write bytes 8..size of `value`
+    // (after the struct_size field, which stays the caller's) and no more.
+    unsafe {
+        std::ptr::copy_nonoverlapping(
+            (value as *const T).cast::<u8>().add(size_of::<usize>()),
+            ptr.cast::<u8>().add(size_of::<usize>()),
+            size - size_of::<usize>(),
+        );
+    }
 }
 
 /// The NUL-terminated UTF-8 string at `ptr` (argument `name`).

@@ -1,7 +1,7 @@
 //! Status codes of the C ABI. Numbered explicitly, never renumbered; a retired
 //! code stays reserved.
 
-use crate::error::ErrorKind;
+use meshseq::ErrorKind;
 
 /// Result of every fallible call: `MESHSEQ_OK` (0) or an error code.
 /// The detail of the calling thread's last failure is in
@@ -67,7 +67,6 @@ pub const MESHSEQ_ERR_FRAME_MISMATCH: meshseq_status = 72;
 pub(crate) fn status_of(kind: ErrorKind) -> meshseq_status {
     use ErrorKind as K;
     match kind {
-        K::NullArgument => MESHSEQ_ERR_NULL_ARGUMENT,
         K::InvalidArgument => MESHSEQ_ERR_INVALID_ARGUMENT,
         K::SizeOverflow => MESHSEQ_ERR_SIZE_OVERFLOW,
         K::OutOfMemory => MESHSEQ_ERR_OUT_OF_MEMORY,
@@ -86,12 +85,14 @@ pub(crate) fn status_of(kind: ErrorKind) -> meshseq_status {
         K::QuadratureNotConverged => MESHSEQ_ERR_QUADRATURE_NOT_CONVERGED,
         K::NotPositiveDefinite => MESHSEQ_ERR_NOT_POSITIVE_DEFINITE,
         K::DimensionMismatch => MESHSEQ_ERR_DIMENSION_MISMATCH,
-        K::BufferTooSmall => MESHSEQ_ERR_BUFFER_TOO_SMALL,
         K::Io => MESHSEQ_ERR_IO,
         K::Parse => MESHSEQ_ERR_PARSE,
         K::FrameMismatch => MESHSEQ_ERR_FRAME_MISMATCH,
         K::Cancelled => MESHSEQ_ERR_CANCELLED,
         K::Unanchored => MESHSEQ_ERR_UNANCHORED,
+        // Every kind of the library has its code above; a kind added without
+        // one is a bug, reported as such rather than as a wrong code.
+        _ => MESHSEQ_ERR_INTERNAL,
     }
 }
 

@@ -5,7 +5,8 @@ use std::sync::{Arc, RwLock};
 
 use rayon::ThreadPool;
 
-use crate::error::{Error, ErrorKind, Result};
+use crate::error::{Error, Result};
+use crate::status::MESHSEQ_ERR_INTERNAL;
 
 static POOL: RwLock<Option<Arc<ThreadPool>>> = RwLock::new(None);
 
@@ -26,13 +27,13 @@ pub(crate) fn set_num_threads(n: usize) -> Result<()> {
         .build()
         .map_err(|e| {
             Error::new(
-                ErrorKind::Internal,
+                MESHSEQ_ERR_INTERNAL,
                 format!("cannot start {n} threads: {e}"),
             )
         })?;
     let mut slot = POOL
         .write()
-        .map_err(|_| Error::new(ErrorKind::Internal, "thread pool lock poisoned"))?;
+        .map_err(|_| Error::new(MESHSEQ_ERR_INTERNAL, "thread pool lock poisoned"))?;
     *slot = Some(Arc::new(pool));
     Ok(())
 }

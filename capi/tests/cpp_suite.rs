@@ -1,8 +1,12 @@
 //! Drives the CMake packaging and the C/C++ test suite from `cargo test`:
 //!
-//! 1. configures and builds the top-level CMake project (which runs
-//!    `cargo build --release --locked` in its own target dir) with the `cmake`
-//!    crate, then installs it into a staging prefix under `CARGO_TARGET_TMPDIR`;
+//! 1. configures and builds the top-level CMake project with the `cmake`
+//!    crate, then installs it into a staging prefix under `CARGO_TARGET_TMPDIR`.
+//!    With `MESHSEQ_PREBUILT_LIB_DIR` set (the test command sets it to
+//!    `target/release`, after `cargo build --release -p meshseq-capi`) CMake
+//!    packages those libraries; otherwise it runs
+//!    `cargo build --release --locked -p meshseq-capi` in its own target dir
+//!    (`MESHSEQ_CARGO_TARGET_DIR` to choose it);
 //! 2. configures and builds `cpp_tests/` against that prefix and runs ctest;
 //!    then two more configurations of it in their own build dirs: the C++
 //!    side under AddressSanitizer + UBSan (every test), and valgrind memcheck
@@ -129,7 +133,11 @@ fn cmake_package_cpp_suite_and_examples() {
         eprintln!("skipping: cmake not found");
         return;
     }
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    // The repository root (this file is capi/tests/cpp_suite.rs).
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("capi/ is inside the repository")
+        .to_path_buf();
     let work = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cpp_suite");
     let prefix = work.join("prefix");
     let moved = work.join("prefix-moved");
@@ -148,11 +156,17 @@ fn cmake_package_cpp_suite_and_examples() {
         .profile("Release")
         .build_target("all")
         .define("CMAKE_INSTALL_PREFIX", &prefix);
-    if let Some(dir) = std::env::var_os("MESHSEQ_CARGO_TARGET_DIR") {
+    if let Some(dir) = std::env::var_os("MESHSEQ_PREBUILT_LIB_DIR") {
+        // The libraries the test command already built (no second cargo build).
+        top.define("MESHSEQ_PREBUILT_LIB_DIR", dir);
+    } else if let Some(dir) = std::env::var_os("MESHSEQ_CARGO_TARGET_DIR") {
         top.define("MESHSEQ_CARGO_TARGET_DIR", dir);
     }
     let top_dir = top.build();
-    timed("top-level configure + build (cargo build --release)", t);
+    timed(
+        "top-level configure + build (or staging of the prebuilt libraries)",
+        t,
+    );
     let t = Instant::now();
     let _ = fs::remove_dir_all(&prefix);
     run(

@@ -7,10 +7,10 @@
 
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
-use meshseq::ffi::arap::*;
-use meshseq::ffi::sequence::*;
-use meshseq::ffi::status::*;
-use meshseq::synthetic::BarShape;
+use meshseq_capi::arap::*;
+use meshseq_capi::sequence::*;
+use meshseq_capi::status::*;
+use meshseq::BarShape;
 
 #[derive(Arbitrary, Debug)]
 enum Key {

@@ -6,11 +6,11 @@
 
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
-use meshseq::ffi::factor::*;
-use meshseq::ffi::laplacian::*;
-use meshseq::ffi::sequence::*;
-use meshseq::ffi::status::*;
-use meshseq::synthetic::BarShape;
+use meshseq_capi::factor::*;
+use meshseq_capi::laplacian::*;
+use meshseq_capi::sequence::*;
+use meshseq_capi::status::*;
+use meshseq::BarShape;
 
 #[derive(Arbitrary, Debug)]
 enum Number {

@@ -5,9 +5,9 @@
 
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
-use meshseq::ffi::laplacian::*;
-use meshseq::ffi::sequence::*;
-use meshseq::ffi::status::*;
+use meshseq_capi::laplacian::*;
+use meshseq_capi::sequence::*;
+use meshseq_capi::status::*;
 
 #[derive(Arbitrary, Debug)]
 struct Input {

@@ -5,8 +5,8 @@
 
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
-use meshseq::ffi::sequence::*;
-use meshseq::ffi::status::*;
+use meshseq_capi::sequence::*;
+use meshseq_capi::status::*;
 
 #[derive(Arbitrary, Debug)]
 struct Input {

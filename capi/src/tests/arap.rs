@@ -4,15 +4,13 @@
 use std::ffi::c_void;
 use std::ptr;
 
-use meshseq::ffi::arap::*;
-use meshseq::ffi::key_frame::*;
-use meshseq::ffi::sequence::*;
-use meshseq::ffi::status::*;
-use meshseq::synthetic::BarShape;
+use crate::arap::*;
+use crate::key_frame::*;
+use crate::sequence::*;
+use crate::status::*;
+use meshseq::BarShape;
 
-#[path = "common/ffi.rs"]
-mod ffi_common;
-use ffi_common::last_message;
+use super::support::last_message;
 
 struct Bar {
     seq: *mut meshseq_sequence,
@@ -287,7 +285,7 @@ fn a_panic_in_deform_poisons_only_that_session() {
     assert_eq!(meshseq_arap_new(bar.seq, &options(1.0), &mut b), MESHSEQ_OK);
     set_up_edit(&bar, a, 0.1);
     set_up_edit(&bar, b, 0.1);
-    meshseq::ffi::inject_panic(Some("meshseq_arap_deform"));
+    crate::boundary::inject_panic(Some("meshseq_arap_deform"));
     assert_eq!(
         meshseq_arap_deform(a, None, ptr::null_mut(), ptr::null_mut()),
         MESHSEQ_ERR_INTERNAL

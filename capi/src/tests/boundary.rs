@@ -4,9 +4,9 @@
 use std::ffi::CStr;
 use std::ptr;
 
-use meshseq::ffi::sequence::*;
-use meshseq::ffi::status::*;
-use meshseq::ffi::*;
+use crate::sequence::*;
+use crate::status::*;
+use crate::*;
 
 fn last_message() -> String {
     // SAFETY: meshseq_last_error_message never returns NULL and the string is

@@ -9,12 +9,12 @@
 
 use std::ptr;
 
-use meshseq::ffi::arap::*;
-use meshseq::ffi::factor::*;
-use meshseq::ffi::laplacian::*;
-use meshseq::ffi::sequence::*;
-use meshseq::ffi::status::*;
-use meshseq::synthetic::BarShape;
+use crate::arap::*;
+use crate::factor::*;
+use crate::laplacian::*;
+use crate::sequence::*;
+use crate::status::*;
+use meshseq::BarShape;
 
 const THREADS: usize = 8;
 const ROUNDS: usize = 4;

@@ -8,13 +8,13 @@
 use std::ffi::CStr;
 use std::ptr;
 
-use meshseq::ffi::arap::*;
-use meshseq::ffi::factor::*;
-use meshseq::ffi::laplacian::*;
-use meshseq::ffi::sequence::*;
-use meshseq::ffi::status::*;
-use meshseq::ffi::*;
-use meshseq::synthetic::BarShape;
+use crate::arap::*;
+use crate::factor::*;
+use crate::laplacian::*;
+use crate::sequence::*;
+use crate::status::*;
+use crate::*;
+use meshseq::BarShape;
 
 fn last_message() -> String {
     // SAFETY: never NULL, valid until the next failing call on this thread.

@@ -10,18 +10,17 @@
 //! the headroom then fails exactly as it would on a full machine, whatever
 //! the kernel's overcommit setting, and without using the memory.
 //!
-//! The cap is process-wide and cannot be lifted by an unprivileged process
-//! once lowered: this file holds a single test, so cargo runs it in a
-//! process of its own.
+//! The cap is process-wide, so the capped test runs in a process of its own:
+//! the test harness runs itself again with only that (ignored) test.
 
 use std::ptr;
 
-use meshseq::ffi::arap::*;
-use meshseq::ffi::factor::*;
-use meshseq::ffi::laplacian::*;
-use meshseq::ffi::sequence::*;
-use meshseq::ffi::status::*;
-use meshseq::synthetic::BarShape;
+use crate::arap::*;
+use crate::factor::*;
+use crate::laplacian::*;
+use crate::sequence::*;
+use crate::status::*;
+use meshseq::BarShape;
 
 /// New address space allowed after the cap, bytes. Each failing call below
 /// needs several times this; everything else the test does needs far less.
@@ -29,7 +28,7 @@ const HEADROOM: u64 = 128 << 20;
 
 fn last_message() -> String {
     // SAFETY: never NULL, valid until the next failing call on this thread.
-    unsafe { std::ffi::CStr::from_ptr(meshseq::ffi::meshseq_last_error_message()) }
+    unsafe { std::ffi::CStr::from_ptr(crate::meshseq_last_error_message()) }
         .to_string_lossy()
         .into_owned()
 }
@@ -87,6 +86,31 @@ fn assert_oom(status: meshseq_status, what: &str) {
 
 #[test]
 fn allocations_beyond_the_address_space_return_out_of_memory() {
+    let name = "tests::oom::in_a_process_with_a_capped_address_space";
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            name,
+            "--ignored",
+            "--nocapture",
+            "--test-threads=1",
+        ])
+        .output()
+        .expect("the test harness runs itself");
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert!(
+        out.status.success() && stdout.contains("1 passed"),
+        "{name} in its own process: {}\n{stdout}\n{stderr}",
+        out.status
+    );
+}
+
+#[test]
+#[ignore = "caps the address space of its process: run by the test above in a process of its own"]
+fn in_a_process_with_a_capped_address_space() {
     // --- Everything the calls need, made before the cap. ---
     let small = BarShape {
         n_around: 6,

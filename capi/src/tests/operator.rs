@@ -5,16 +5,14 @@
 use std::ptr;
 use std::sync::Arc;
 
-use meshseq::ffi::factor::*;
-use meshseq::ffi::laplacian::*;
-use meshseq::ffi::sequence::*;
-use meshseq::ffi::status::*;
-use meshseq::operator::{Laplacian, LaplacianOptions};
-use meshseq::synthetic::BarShape;
+use crate::factor::*;
+use crate::laplacian::*;
+use crate::sequence::*;
+use crate::status::*;
+use meshseq::BarShape;
+use meshseq::{Laplacian, LaplacianOptions};
 
-#[path = "common/ffi.rs"]
-mod ffi_common;
-use ffi_common::{last_message, sequence_handle};
+use super::support::{last_message, sequence_handle};
 
 fn bar_sequence() -> (*mut meshseq_sequence, Arc<meshseq::MeshSequence>) {
     let bar = BarShape {

@@ -5,14 +5,14 @@
 use std::ffi::CStr;
 use std::ptr;
 
+use crate::sequence::{meshseq_sequence, meshseq_sequence_new_f64};
+use crate::status::MESHSEQ_OK;
 use meshseq::MeshSequence;
-use meshseq::ffi::sequence::{meshseq_sequence, meshseq_sequence_new_f64};
-use meshseq::ffi::status::MESHSEQ_OK;
 
 /// The message of this thread's last failing call.
 pub fn last_message() -> String {
     // SAFETY: never NULL, valid until the next failing call on this thread.
-    unsafe { CStr::from_ptr(meshseq::ffi::meshseq_last_error_message()) }
+    unsafe { CStr::from_ptr(crate::meshseq_last_error_message()) }
         .to_string_lossy()
         .into_owned()
 }

@@ -6,17 +6,15 @@ use std::mem::{MaybeUninit, offset_of, size_of};
 use std::ptr;
 use std::sync::Arc;
 
-use meshseq::arap::{ArapOptions, ArapSession, KeyFrame};
-use meshseq::ffi::arap::*;
-use meshseq::ffi::laplacian::*;
-use meshseq::ffi::sequence::*;
-use meshseq::ffi::status::*;
-use meshseq::synthetic::BarShape;
+use crate::arap::*;
+use crate::laplacian::*;
+use crate::sequence::*;
+use crate::status::*;
+use meshseq::BarShape;
+use meshseq::{ArapOptions, ArapSession, KeyFrame};
 use meshseq::{Laplacian, LaplacianOptions, MeshSequence, Weighting};
 
-#[path = "common/ffi.rs"]
-mod ffi_common;
-use ffi_common::{last_message, sequence_handle};
+use super::support::{last_message, sequence_handle};
 
 fn bar() -> (*mut meshseq_sequence, Arc<MeshSequence>) {
     let shape = BarShape {
