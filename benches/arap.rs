@@ -1,4 +1,5 @@
-//! ARAP benchmarks (`cargo bench --bench arap`; the shared data must be at
+//! ARAP benchmarks (`cargo bench --bench arap --features bench-internals`, the feature
+//! exposing the kernels timed here; the shared data must be at
 //! `../shared/data` or `$MESHSEQ_DATA_DIR`):
 //!
 //! 1. rotation fitting: ns per 3x3 / 4x4 fit, ours vs nalgebra's SVD;
