@@ -5,6 +5,9 @@
 //! (two distinct vertices may share a position, e.g. where a surface touches
 //! itself). Polygons with more than three corners are fan-triangulated by the
 //! parser; points and lines are rejected.
+//!
+//! A sequence can also be a rest mesh plus a point cache (MDD or PC2) of its
+//! vertex positions: [`read_cache_sequence`], [`PointCache`].
 
 use std::fmt::Write as _;
 use std::fs;
@@ -15,6 +18,13 @@ use rayon::prelude::*;
 use crate::error::{Error, ErrorKind, Result};
 use crate::geometry::Vec3;
 use crate::sequence::{MeshSequence, SequenceOptions};
+
+mod point_cache;
+
+pub use point_cache::{
+    CacheFormat, CacheTiming, PointCache, parse_mdd, parse_pc2, read_cache_sequence,
+    read_point_cache,
+};
 
 /// One OBJ file's mesh: `V` positions and `F` triangles (0-based indices).
 #[derive(Debug, Clone, PartialEq)]

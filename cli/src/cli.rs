@@ -7,7 +7,8 @@ use clap::{Parser, Subcommand, ValueEnum};
 /// Space-time Laplacian and space-time ARAP editing of triangle-mesh animations.
 ///
 /// A sequence is a folder of OBJ files (one per frame, sorted by name, all
-/// with the same vertex order and faces).
+/// with the same vertex order and faces), or a rest OBJ plus a point cache
+/// (MDD or PC2).
 #[derive(Debug, Parser)]
 #[command(name = "meshseq", version, about, long_about = None)]
 pub struct Cli {
@@ -73,8 +74,12 @@ pub struct DemoArgs {
 
 #[derive(Debug, clap::Args)]
 pub struct EditArgs {
-    /// Folder of OBJ frames.
-    pub seq_dir: PathBuf,
+    #[command(flatten)]
+    pub input: SequenceArgs,
+    /// With --cache: also write the edited frames as OBJ files (the edited
+    /// cache, in the input's format, is always written).
+    #[arg(long)]
+    pub obj_frames: bool,
     /// The edit file (JSON; see the README).
     #[arg(long, value_name = "EDIT.json")]
     pub edit: PathBuf,
@@ -106,8 +111,8 @@ pub struct EditArgs {
 
 #[derive(Debug, clap::Args)]
 pub struct LaplacianArgs {
-    /// Folder of OBJ frames.
-    pub seq_dir: PathBuf,
+    #[command(flatten)]
+    pub input: SequenceArgs,
     /// Time scale of the space-time metric, > 0.
     #[arg(long, value_name = "B", value_parser = parse_beta, allow_negative_numbers = true)]
     pub beta: f64,
@@ -127,8 +132,23 @@ pub struct LaplacianArgs {
 
 #[derive(Debug, clap::Args)]
 pub struct InfoArgs {
-    /// Folder of OBJ frames.
-    pub seq_dir: PathBuf,
+    #[command(flatten)]
+    pub input: SequenceArgs,
+}
+
+/// The input sequence: a folder of OBJ frames, or a rest mesh and a point cache.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SequenceArgs {
+    /// Folder of OBJ frames (or give --rest and --cache instead).
+    #[arg(required_unless_present = "cache", conflicts_with = "cache")]
+    pub seq_dir: Option<PathBuf>,
+    /// Rest mesh of a point cache (OBJ; its faces are used), with --cache.
+    #[arg(long, value_name = "REST.obj", requires = "cache")]
+    pub rest: Option<PathBuf>,
+    /// Point cache of the rest mesh's vertices (.mdd or .pc2; frame times
+    /// from the file), with --rest.
+    #[arg(long, value_name = "FILE.mdd|FILE.pc2", requires = "rest")]
+    pub cache: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

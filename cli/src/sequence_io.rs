@@ -1,14 +1,95 @@
-//! Reading and writing OBJ sequences through the library, with messages a
-//! user can act on.
+//! Reading and writing sequences (OBJ folders, rest OBJ + point cache)
+//! through the library, with messages a user can act on.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use meshseq::geometry::Vec3;
+use meshseq::io::{CacheFormat, CacheTiming, PointCache};
 use meshseq::{DegeneratePolicy, MeshSequence, SequenceOptions};
 
+use crate::cli::SequenceArgs;
 use crate::error::{CliError, CliResult};
 use crate::output::StagedOutput;
+
+/// Where a loaded sequence came from.
+#[derive(Debug, Clone)]
+pub enum Source {
+    /// A folder of OBJ frames.
+    Folder(PathBuf),
+    /// A rest OBJ plus a point cache, with the cache's format and timing.
+    Cache {
+        rest: PathBuf,
+        cache: PathBuf,
+        format: CacheFormat,
+        timing: CacheTiming,
+    },
+}
+
+impl Source {
+    /// The folder or the cache file, for messages and reports.
+    pub fn path(&self) -> &Path {
+        match self {
+            Source::Folder(dir) => dir,
+            Source::Cache { cache, .. } => cache,
+        }
+    }
+
+    /// A short name: the folder's name or the cache's file stem.
+    pub fn name(&self) -> String {
+        let name = match self {
+            Source::Folder(dir) => dir.file_name(),
+            Source::Cache { cache, .. } => cache.file_stem(),
+        };
+        name.map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "sequence".into())
+    }
+}
+
+/// Loads the sequence named by `args` (validated with `policy`).
+pub fn load_input(
+    args: &SequenceArgs,
+    policy: DegeneratePolicy,
+) -> CliResult<(Arc<MeshSequence>, Source)> {
+    match (&args.seq_dir, &args.rest, &args.cache) {
+        (Some(dir), None, None) => Ok((load(dir, policy)?, Source::Folder(dir.clone()))),
+        (None, Some(rest), Some(cache)) => {
+            for p in [rest, cache] {
+                if !p.is_file() {
+                    return Err(CliError::runtime(format!("{}: no such file", p.display())));
+                }
+            }
+            let options = SequenceOptions { degenerate: policy };
+            let (seq, format, timing) = meshseq::io::read_cache_sequence(rest, cache, options)?;
+            let source = Source::Cache {
+                rest: rest.clone(),
+                cache: cache.clone(),
+                format,
+                timing,
+            };
+            Ok((Arc::new(seq), source))
+        }
+        _ => Err(CliError::usage(
+            "give a folder of OBJ frames, or --rest REST.obj and --cache FILE.mdd|FILE.pc2",
+        )),
+    }
+}
+
+/// Stages `dir/edited.mdd` or `dir/edited.pc2`: `positions` (`K x V`,
+/// frame-major) as a cache in `format` with `timing`; returns its file name.
+pub fn stage_cache(
+    out: &mut StagedOutput,
+    dir: &Path,
+    seq: &MeshSequence,
+    positions: &[Vec3],
+    format: CacheFormat,
+    timing: &CacheTiming,
+) -> CliResult<String> {
+    let cache = PointCache::from_positions(seq.n_vertices(), positions, timing.clone())?;
+    let name = format!("edited.{}", format.extension());
+    out.write(&dir.join(&name), &cache.to_bytes(format)?)?;
+    Ok(name)
+}
 
 /// Loads the OBJ frames of `dir` (validated with `policy`).
 pub fn load(dir: &Path, policy: DegeneratePolicy) -> CliResult<Arc<MeshSequence>> {

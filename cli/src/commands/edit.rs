@@ -1,6 +1,8 @@
 //! `meshseq edit SEQ_DIR --edit EDIT.json --out DIR`: a space-time ARAP edit
 //! of an OBJ sequence, written as OBJ frames, a glTF animation, a contact
-//! sheet and a JSON report.
+//! sheet and a JSON report. With `--rest REST.obj --cache FILE` the edit is
+//! written as a cache in the input's format (`edited.mdd` / `edited.pc2`),
+//! and as OBJ frames only with `--obj-frames`.
 
 use std::path::Path;
 
@@ -21,7 +23,7 @@ use crate::weighting::describe;
 pub fn run(args: &EditArgs) -> CliResult<()> {
     let weighting = args.weighting.weighting()?;
     let file = edit_file::read(&args.edit)?;
-    let seq = sequence_io::load(&args.seq_dir, DegeneratePolicy::Fail)?;
+    let (seq, source) = sequence_io::load_input(&args.input, DegeneratePolicy::Fail)?;
     let base_dir = args.edit.parent().unwrap_or(Path::new("."));
     let resolved = edit_file::resolve_key_frames(&file.key_frames, &seq, base_dir)
         .map_err(|e| e.context(args.edit.display()))?;
@@ -31,12 +33,22 @@ pub fn run(args: &EditArgs) -> CliResult<()> {
 
     let mut out = StagedOutput::new();
     out.create_dir(&args.out)?;
-    sequence_io::stage_frames(&mut out, &args.out, &seq, &result.positions)?;
-    let name = args
-        .seq_dir
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "sequence".into());
+    let cache_name = match &source {
+        sequence_io::Source::Cache { format, timing, .. } => Some(sequence_io::stage_cache(
+            &mut out,
+            &args.out,
+            &seq,
+            &result.positions,
+            *format,
+            timing,
+        )?),
+        sequence_io::Source::Folder(_) => None,
+    };
+    let obj_frames = cache_name.is_none() || args.obj_frames;
+    if obj_frames {
+        sequence_io::stage_frames(&mut out, &args.out, &seq, &result.positions)?;
+    }
+    let name = source.name();
     let glb = glb::glb_bytes(
         &result.positions,
         seq.connectivity().triangles(),
@@ -64,7 +76,7 @@ pub fn run(args: &EditArgs) -> CliResult<()> {
         args.view,
     );
     out.write(&args.out.join("contact-sheet.png"), &sheet.to_png())?;
-    let report = report(args, &seq, &plan, &result);
+    let report = report(args, source.path(), &seq, &plan, &result);
     let text =
         serde_json::to_string_pretty(&report).map_err(|e| CliError::runtime(e.to_string()))?;
     out.write(&args.out.join("report.json"), text.as_bytes())?;
@@ -72,12 +84,20 @@ pub fn run(args: &EditArgs) -> CliResult<()> {
 
     print_summary(&result.stats, &result);
     say!("wrote to {}:", args.out.display());
-    say!(
-        "  {} .. {}   the edited sequence ({} frames)",
-        sequence_io::frame_file_name(0, seq.n_frames()),
-        sequence_io::frame_file_name(seq.n_frames() - 1, seq.n_frames()),
-        seq.n_frames()
-    );
+    if let Some(cache_name) = &cache_name {
+        say!(
+            "  {cache_name:<17} the edited point cache ({} frames)",
+            seq.n_frames()
+        );
+    }
+    if obj_frames {
+        say!(
+            "  {} .. {}   the edited sequence ({} frames)",
+            sequence_io::frame_file_name(0, seq.n_frames()),
+            sequence_io::frame_file_name(seq.n_frames() - 1, seq.n_frames()),
+            seq.n_frames()
+        );
+    }
     say!("  edited.glb        glTF 2.0: one mesh, a morph target per frame, an animation");
     say!(
         "  contact-sheet.png rows original / edited, frames {}..={} (handles in red)",
@@ -145,13 +165,14 @@ fn plan(
 
 fn report(
     args: &EditArgs,
+    input: &Path,
     seq: &MeshSequence,
     plan: &EditPlan,
     result: &EditResult,
 ) -> serde_json::Value {
     let st = &result.stats;
     json!({
-        "input": args.seq_dir.display().to_string(),
+        "input": input.display().to_string(),
         "edit_file": args.edit.display().to_string(),
         "frames": seq.n_frames(),
         "vertices": seq.n_vertices(),

@@ -1,4 +1,4 @@
-//! `meshseq info SEQ_DIR`: counts, validation, bounding box, motion.
+//! `meshseq info SEQ_DIR|--rest REST.obj --cache FILE`: counts, validation, bounding box, motion.
 
 use meshseq::{DegeneratePolicy, MeshSequence, SequenceOptions};
 
@@ -11,18 +11,25 @@ use crate::sequence_io;
 pub fn run(args: &InfoArgs) -> CliResult<()> {
     // Degenerate triangles are accepted while loading so that the counts and
     // the motion can still be shown; they are reported as the validation result.
-    let seq = sequence_io::load(&args.seq_dir, DegeneratePolicy::Skip)?;
-    let files = meshseq::io::frame_files(&args.seq_dir)?;
+    let (seq, source) = sequence_io::load_input(&args.input, DegeneratePolicy::Skip)?;
     let conn = seq.connectivity();
-    let name = |i: usize| {
-        files[i]
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default()
-    };
     let (k, v) = (seq.n_frames(), seq.n_vertices());
-    say!("sequence      {}", args.seq_dir.display());
-    say!("files         {} .. {}", name(0), name(files.len() - 1));
+    say!("sequence      {}", source.path().display());
+    match &source {
+        sequence_io::Source::Folder(dir) => {
+            let files = meshseq::io::frame_files(dir)?;
+            let name = |i: usize| {
+                files[i]
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            };
+            say!("files         {} .. {}", name(0), name(files.len() - 1));
+        }
+        sequence_io::Source::Cache { rest, format, .. } => {
+            say!("cache         {format:?}, faces from {}", rest.display());
+        }
+    }
     say!("vertices      V = {v}");
     say!("triangles     F = {}", conn.n_triangles());
     say!("edges         E = {}", conn.n_edges());
@@ -56,7 +63,7 @@ pub fn run(args: &InfoArgs) -> CliResult<()> {
     validation.map_err(|e| {
         CliError::runtime(format!(
             "{}: not a valid sequence: {e}",
-            args.seq_dir.display()
+            source.path().display()
         ))
     })
 }

@@ -1,4 +1,4 @@
-//! `meshseq laplacian SEQ_DIR --beta B --out FILE.mtx`: the space-time
+//! `meshseq laplacian SEQ_DIR|--rest R --cache C --beta B --out FILE.mtx`: the space-time
 //! operator in Matrix Market format, and the mass vector beside it.
 
 use std::path::{Path, PathBuf};
@@ -14,7 +14,7 @@ use crate::weighting::describe;
 
 pub fn run(args: &LaplacianArgs) -> CliResult<()> {
     let weighting = args.weighting.weighting()?;
-    let seq = sequence_io::load(&args.seq_dir, DegeneratePolicy::Fail)?;
+    let (seq, source) = sequence_io::load_input(&args.input, DegeneratePolicy::Fail)?;
     let spatial_dual = match args.dual {
         DualArg::Cotangent => SpatialDual::Cotangent,
         DualArg::Barycentric => SpatialDual::Barycentric,
@@ -44,7 +44,7 @@ pub fn run(args: &LaplacianArgs) -> CliResult<()> {
     let comment = format!(
         "meshseq space-time operator: {what}\nsequence {}: V = {v}, K = {k}; beta = {:?}, spatial dual = {:?}, \
          weighting = {}\nrow/column of vertex i at frame k = k*V + i + 1",
-        args.seq_dir.display(),
+        source.path().display(),
         args.beta,
         args.dual,
         describe(&weighting)
@@ -56,7 +56,7 @@ pub fn run(args: &LaplacianArgs) -> CliResult<()> {
     })?;
     let mass_comment = format!(
         "meshseq space-time mass (diagonal of M), {v} x {k} entries, entry k*V + i + 1\nsequence {}; beta = {:?}, spatial dual = {:?}, weighting = {}",
-        args.seq_dir.display(),
+        source.path().display(),
         args.beta,
         args.dual,
         describe(&weighting)
