@@ -1,0 +1,38 @@
+"""meshseq: the space-time (3D+t) Laplace operator and space-time ARAP editing
+of triangle-mesh animations, over the C library ``libmeshseq.so`` (ctypes).
+
+Arrays: positions are ``K x V x 3`` (frame-major), every ``V*K`` vector uses
+the global index ``k*V + i`` of vertex ``i`` at frame ``k``. Every handle
+(:class:`Sequence`, :class:`Laplacian`, :class:`Factor`,
+:class:`ArapSession`) is released by ``close()``, at the end of a ``with``
+block, or when it is garbage collected. Every failure raises a
+:class:`MeshseqError` subclass with the status name and the library's message.
+
+The library is found at ``load_library(path)``'s path, ``$MESHSEQ_LIBRARY``,
+next to this package, or by the system loader.
+"""
+
+from ._library import load_library
+from .arap import ArapSession, ArapStats, Progress
+from .errors import *  # noqa: F401,F403  (one class per status)
+from .errors import MeshseqError
+from .factor import Factor
+from .laplacian import Laplacian
+from .point_cache import PointCache, read_point_cache, write_mdd, write_pc2
+from .sequence import Sequence, read_cache, read_obj_dir
+
+__version__ = "0.1.0"
+
+
+def library_version():
+    """The loaded library's version string ``"MAJOR.MINOR.PATCH"``."""
+    from . import _library
+
+    return _library.lib().meshseq_version().decode()
+
+
+def set_num_threads(n):
+    """Worker threads of the library (0: one per core); results never depend on it."""
+    from . import _library
+
+    _library.check(_library.lib().meshseq_set_num_threads(int(n)))

@@ -1,0 +1,209 @@
+"""Space-time ARAP editing sessions."""
+
+import ctypes
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _library as L
+from ._handle import Handle, out_handle
+from .errors import CancelledError
+
+_TIME = {"free": 0, "fixed": 1}
+_WEIGHTING = {"dec": 0, "uniform": 1, "uniform-gaussian-time": 2}
+_METHOD = {"arap": 0, "sr-arap": 1}
+
+
+def _void(a):
+    return a.ctypes.data_as(ctypes.c_void_p)
+
+
+@dataclass(frozen=True)
+class Progress:
+    """Passed to a progress callable after the initial guess (``iteration`` 0)
+    and after every iteration."""
+
+    iteration: int
+    energy: float
+    objective: float
+    max_change: float
+
+
+@dataclass(frozen=True)
+class ArapStats:
+    """What :meth:`ArapSession.deform` did (times in seconds, lengths in the
+    positions' unit, time drift in frame-time units)."""
+
+    iterations: int
+    converged: bool
+    energy: float
+    objective: float
+    constraint_residual: float
+    max_time_drift: float
+    kappa: float
+    factor_seconds: float
+    local_seconds: float
+    global_seconds: float
+    key_frame_seconds: float
+
+
+class ArapSession(Handle):
+    """A space-time ARAP editing session on a :class:`meshseq.Sequence`.
+
+    ``ArapSession(sequence, beta=1.0, kappa=0.0, tolerance=0.0,
+    max_iterations=50, anchor_roi_boundary=True, anchor_window_ends=True,
+    time="free", weighting="dec", gaussian_sigma=1.0, gaussian_radius=2)``
+    (``kappa`` 0: automatic; ``tolerance`` 0: 1e-3 of the bounding-box
+    diagonal). Region of interest: all vertices; window: all frames; no key
+    frames. One thread at a time.
+    """
+
+    def __init__(self, sequence, beta=1.0, kappa=0.0, tolerance=0.0, max_iterations=50,
+                 anchor_roi_boundary=True, anchor_window_ends=True, time="free",
+                 weighting="dec", gaussian_sigma=1.0, gaussian_radius=2):
+        lib = L.lib()
+        opts = L.defaults(L.ArapOptions, lib.meshseq_arap_options_default)
+        opts.beta = float(beta)
+        opts.kappa = float(kappa)
+        opts.tolerance = float(tolerance)
+        opts.max_iterations = int(max_iterations)
+        opts.anchor_roi_boundary = 1 if anchor_roi_boundary else 0
+        opts.anchor_window_ends = 1 if anchor_window_ends else 0
+        try:
+            opts.time_mode = _TIME[time]
+            opts.weighting = _WEIGHTING[weighting]
+        except KeyError as e:
+            raise ValueError(f"time must be free/fixed and weighting dec/uniform/"
+                             f"uniform-gaussian-time, got {e.args[0]!r}") from None
+        opts.gaussian_sigma = float(gaussian_sigma)
+        opts.gaussian_radius = int(gaussian_radius)
+        out = out_handle()
+        L.check(lib.meshseq_arap_new(sequence._handle(), ctypes.byref(opts), ctypes.byref(out)))
+        self._own(out, lib.meshseq_arap_free)
+        self._shape = (sequence.n_frames, sequence.n_vertices, 3)
+
+    def set_region_of_interest(self, vertices=None):
+        """The vertices that may move (distinct indices < V, any order), or None for all."""
+        if vertices is None:
+            L.check(L.lib().meshseq_arap_set_region_of_interest(self._handle(), None, 0))
+            return
+        v = _indices(vertices, "vertices")
+        L.check(L.lib().meshseq_arap_set_region_of_interest(self._handle(), _void(v), v.shape[0]))
+
+    def set_window(self, k0, k1):
+        """Solve frames ``k0..=k1`` only (the others keep their rest positions)."""
+        if k0 < 0 or k1 < 0:
+            raise ValueError(f"window {k0}:{k1}: frames must be >= 0")
+        L.check(L.lib().meshseq_arap_set_window(self._handle(), int(k0), int(k1)))
+
+    def add_key_frame_handles(self, frame, vertices, targets, method="arap", sr_alpha=0.02):
+        """Adds (or replaces) key frame ``frame``: a static ARAP (``method``
+        ``"arap"`` or ``"sr-arap"`` with ``sr_alpha``) moves each of
+        ``vertices`` (``H`` indices) to its row of ``targets`` (``H x 3``)."""
+        lib = L.lib()
+        v = _indices(vertices, "vertices")
+        t = np.ascontiguousarray(targets, dtype=np.float64)
+        if t.shape != (v.shape[0], 3):
+            raise ValueError(f"targets must be {v.shape[0]} x 3 (one per handle), got {t.shape}")
+        opts = L.defaults(L.KeyFrameOptions, lib.meshseq_key_frame_options_default)
+        try:
+            opts.method = _METHOD[method]
+        except KeyError:
+            raise ValueError(f"method must be 'arap' or 'sr-arap', got {method!r}") from None
+        opts.sr_alpha = float(sr_alpha)
+        L.check(lib.meshseq_arap_add_key_frame_handles_ex(
+            self._handle(), int(frame), _void(v), _void(t), v.shape[0], ctypes.byref(opts)))
+
+    def add_key_frame_positions(self, frame, positions):
+        """Adds (or replaces) key frame ``frame`` as a whole edited frame (``V x 3``)."""
+        p = np.ascontiguousarray(positions, dtype=np.float64)
+        if p.shape != self._shape[1:]:
+            raise ValueError(f"positions must be {self._shape[1]} x 3, got {p.shape}")
+        L.check(L.lib().meshseq_arap_add_key_frame_positions_f64(self._handle(), int(frame), _void(p)))
+
+    def clear_key_frames(self):
+        """Removes every key frame."""
+        L.check(L.lib().meshseq_arap_clear_key_frames(self._handle()))
+
+    def reset(self):
+        """Restores the result to the rest sequence (ROI, window, key frames stay)."""
+        L.check(L.lib().meshseq_arap_reset(self._handle()))
+
+    def deform(self, progress=None):
+        """Runs the edit and returns :class:`ArapStats`.
+
+        ``progress``: a callable taking a :class:`Progress`, called after the
+        initial guess and after every iteration (from a library thread);
+        returning a true value cancels (:class:`meshseq.CancelledError`), and an
+        exception it raises cancels the run and is re-raised here. On any
+        failure the session keeps its previous result.
+        """
+        lib = L.lib()
+        stats = L.ArapStats()
+        stats.struct_size = ctypes.sizeof(L.ArapStats)
+        raised = []
+        if progress is None:
+            callback = L.PROGRESS_FN()
+        else:
+            def trampoline(_user, p):
+                try:
+                    q = p.contents
+                    stop = progress(Progress(q.iteration, q.energy, q.objective, q.max_change))
+                    return 1 if stop else 0
+                except BaseException as e:  # re-raised after the call
+                    raised.append(e)
+                    return 1
+
+            callback = L.PROGRESS_FN(trampoline)
+        status = lib.meshseq_arap_deform(self._handle(), callback, None, ctypes.byref(stats))
+        if raised:
+            # The callback's exception, chained to the cancellation it caused.
+            try:
+                L.check(status)
+            except CancelledError as cancelled:
+                raise raised[0] from cancelled
+            raise raised[0]
+        L.check(status)
+        return ArapStats(
+            iterations=stats.iterations,
+            converged=bool(stats.converged),
+            energy=stats.energy,
+            objective=stats.objective,
+            constraint_residual=stats.constraint_residual,
+            max_time_drift=stats.max_time_drift,
+            kappa=stats.kappa,
+            factor_seconds=stats.factor_seconds,
+            local_seconds=stats.local_seconds,
+            global_seconds=stats.global_seconds,
+            key_frame_seconds=stats.key_frame_seconds,
+        )
+
+    @property
+    def positions(self):
+        """The current result, ``K x V x 3`` float64 (a copy; the rest sequence
+        before the first deformation and outside ROI x window)."""
+        out = np.empty(self._shape, np.float64)
+        L.check(L.lib().meshseq_arap_positions_f64(self._handle(), _void(out), out.size))
+        return out
+
+    def history(self):
+        """``(energy, objective)`` after each global step of the last deformation
+        (``iterations + 1`` values each, the initial guess first)."""
+        lib = L.lib()
+        count = ctypes.c_size_t()
+        L.check(lib.meshseq_arap_history(self._handle(), None, None, 0, ctypes.byref(count)))
+        e = np.empty(count.value)
+        o = np.empty(count.value)
+        if count.value:
+            L.check(lib.meshseq_arap_history(self._handle(), _void(e), _void(o), count.value, None))
+        return e, o
+
+
+def _indices(values, name):
+    a = np.asarray(values)
+    if a.dtype.kind not in "iu":
+        raise TypeError(f"{name} must be integer vertex indices, got dtype {a.dtype}")
+    a = a.reshape(-1)
+    if a.size and (a.min() < 0 or a.max() > np.iinfo(np.uint32).max):
+        raise ValueError(f"{name}: indices must be in 0..2^32-1")
+    return np.ascontiguousarray(a, dtype=np.uint32)

@@ -1,0 +1,86 @@
+"""ARAP from Python: the same edit as the CLI (the Rust library), bit for bit."""
+
+import json
+
+import numpy as np
+import pytest
+
+KEY, WINDOW = 10, (8, 13)
+
+
+def _cow_edit(cow):
+    """Top 10% of frame KEY pushed sideways, bottom 15% held."""
+    rest = cow.positions[KEY]
+    y = rest[:, 1]
+    lo, hi = cow.bounding_box
+    shift = 0.05 * float(np.linalg.norm(hi - lo))
+    top = np.flatnonzero(y > y.max() - 0.1 * (y.max() - y.min()))
+    bottom = np.flatnonzero(y < y.min() + 0.15 * (y.max() - y.min()))
+    return top, bottom, shift
+
+
+def test_an_edit_equals_the_cli_edit(meshseq, cli, cow_dir, cow, tmp_path):
+    top, bottom, shift = _cow_edit(cow)
+    edit = {
+        "beta": 1.0,
+        "key_frames": [{
+            "frame": KEY,
+            "moves": [{"vertices": top.tolist(), "translate": [shift, 0.0, 0.0]}],
+            "fixed": bottom.tolist(),
+        }],
+    }
+    (tmp_path / "edit.json").write_text(json.dumps(edit))
+    cli("edit", cow_dir, "--edit", tmp_path / "edit.json", "--out", tmp_path / "out",
+        "--window", f"{WINDOW[0]}:{WINDOW[1]}")
+    expected = meshseq.read_obj_dir(tmp_path / "out").positions
+
+    rest = cow.positions[KEY]
+    vertices = np.concatenate([top, bottom])
+    targets = np.concatenate([rest[top] + [shift, 0, 0], rest[bottom]])
+    order = np.argsort(vertices)  # the CLI passes handles by vertex index
+    seen = []
+    with meshseq.ArapSession(cow, beta=1.0) as session:
+        session.set_window(*WINDOW)
+        session.set_region_of_interest(None)
+        session.add_key_frame_handles(KEY, vertices[order], targets[order])
+        stats = session.deform(progress=seen.append)
+        got = session.positions
+        energy, objective = session.history()
+    assert got.shape == (24, 2904, 3)
+    np.testing.assert_array_equal(got.view(np.uint64), expected.view(np.uint64))
+    assert stats.iterations >= 1
+    assert [p.iteration for p in seen] == list(range(stats.iterations + 1))
+    assert energy.shape == (stats.iterations + 1,)
+    assert np.all(np.diff(objective) <= 1e-12 * objective[:-1])
+    # Outside the window nothing moved; inside, the top moved by about `shift`.
+    np.testing.assert_array_equal(got[:WINDOW[0]], cow.positions[:WINDOW[0]])
+    moved = np.linalg.norm(got[KEY, top] - rest[top], axis=1)
+    assert abs(moved.mean() - shift) < 0.2 * shift, (moved.mean(), shift)
+
+
+def test_progress_exceptions_cancel_and_are_reraised(meshseq, cow):
+    top, bottom, shift = _cow_edit(cow)
+    rest = cow.positions[KEY]
+    with meshseq.ArapSession(cow, max_iterations=5) as session:
+        session.set_window(*WINDOW)
+        session.add_key_frame_handles(KEY, top, rest[top] + [shift, 0, 0])
+
+        class Stop(Exception):
+            pass
+
+        def boom(p):
+            if p.iteration == 1:
+                raise Stop("enough")
+
+        with pytest.raises(Stop) as info:
+            session.deform(progress=boom)
+        assert isinstance(info.value.__cause__, meshseq.CancelledError)
+        # The session keeps its previous result (the rest sequence).
+        np.testing.assert_array_equal(session.positions, cow.positions)
+
+        with pytest.raises(meshseq.CancelledError) as info:
+            session.deform(progress=lambda p: True)
+        assert info.value.status_name == "MESHSEQ_ERR_CANCELLED"
+        stats = session.deform()
+        assert stats.iterations <= 5
+        assert not np.array_equal(session.positions, cow.positions)
