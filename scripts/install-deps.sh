@@ -8,6 +8,7 @@ APT_PACKAGES=(
   build-essential cmake pkg-config valgrind
   libopenmesh-dev libcgal-dev libeigen3-dev libgtest-dev
   libsuitesparse-dev libopenblas-dev
+  python3-numpy python3-scipy python3-pytest blender
 )
 
 sudo_if_needed() {

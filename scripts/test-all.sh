@@ -3,7 +3,8 @@
 # (unit, integration, real data, the C ABI's own tests) and the C/C++ suite
 # (driven by cargo test through CMake: install into a staging prefix,
 # find_package, ctest with the sanitizer and valgrind configurations, and the
-# pkg-config consumer), then a short fuzzing run of every fuzz target.
+# pkg-config consumer), the Python binding's tests and the headless Blender
+# test of the add-on, then a short fuzzing run of every fuzz target.
 # Installs missing apt packages and pinned tools first.
 #
 # The crate is compiled once in release mode: `cargo build -p meshseq-capi`
@@ -83,6 +84,16 @@ fi
 
 step "Rust and C/C++ tests"
 cargo test --release --locked --workspace
+
+# The Python binding and the Blender add-on, on the library built above
+# (Debian's python3 with its numpy, scipy and pytest; Debian's blender).
+export MESHSEQ_LIBRARY="$PWD/target/release/libmeshseq.so"
+export MESHSEQ_CLI="$PWD/target/release/meshseq"
+step "Python binding (pytest)"
+/usr/bin/python3 -m pytest -q bindings/python/tests
+
+step "Blender add-on (headless Blender)"
+blender -b --factory-startup --python-exit-code 1 --python integrations/blender/test_addon.py
 
 fuzz_seconds=${MESHSEQ_FUZZ_SECONDS:-30}
 if [ "$fuzz_seconds" -gt 0 ]; then
