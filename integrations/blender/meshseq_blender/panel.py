@@ -18,17 +18,15 @@ class MESHSEQ_PT_space_time_edit(bpy.types.Panel):
         obj = context.active_object
         s = obj.meshseq
         layout = self.layout
-        row = layout.row()
-        row.operator("meshseq.mark_key_frame", icon="KEYFRAME")
-        row.label(text=f"key: {s.key_frame}" if s.key_frame >= 0 else "no key frame")
+        layout.operator("meshseq.mark_key_frame", icon="KEYFRAME")
+        layout.label(text=f"Key frame: {s.key_frame}" if s.key_frame >= 0 else "No key frame yet")
         layout.prop(s, "beta")
         layout.prop(s, "max_iterations")
+        layout.prop(s, "use_window", text="Only the window")
         row = layout.row(align=True)
-        row.prop(s, "use_window", text="Window")
-        sub = row.row(align=True)
-        sub.enabled = s.use_window
-        sub.prop(s, "window_start")
-        sub.prop(s, "window_end")
+        row.enabled = s.use_window
+        row.prop(s, "window_start")
+        row.prop(s, "window_end")
         layout.prop_search(s, "roi_group", obj, "vertex_groups", text="Region")
         layout.operator("meshseq.space_time_edit", icon="MOD_MESHDEFORM")
         layout.operator("meshseq.original_cache", icon="LOOP_BACK")
