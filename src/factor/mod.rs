@@ -14,6 +14,7 @@
 //! factorisation, and the pivot check below can read the permuted diagonal.
 
 mod metis;
+mod numeric;
 mod ordering;
 mod solve;
 mod system;
@@ -144,6 +145,9 @@ struct Analysis {
     chol: SymbolicCholesky<usize>,
     /// How supernodal solves split the elimination tree (`None`: simplicial).
     solve_plan: Option<solve::SolvePlan>,
+    /// How the parallel numeric factorisation splits it (`None`: simplicial,
+    /// or sequential options).
+    numeric_plan: Option<numeric::NumericPlan>,
     /// Structural nnz(L), diagonal included (exact column counts, no
     /// supernode padding: comparable with CHOLMOD's `lnz`).
     fill: usize,
@@ -278,6 +282,12 @@ impl Analysis {
             SymbolicCholeskyRaw::Supernodal(sn) => Some(solve::SolvePlan::new(sn)),
             SymbolicCholeskyRaw::Simplicial(_) => None,
         };
+        let numeric_plan = match chol.raw() {
+            SymbolicCholeskyRaw::Supernodal(sn) if opts.parallel => {
+                Some(numeric::NumericPlan::new(sn))
+            }
+            _ => None,
+        };
         Ok(Analysis {
             free,
             n_vertices: spec.n_vertices,
@@ -289,6 +299,7 @@ impl Analysis {
             held,
             chol,
             solve_plan,
+            numeric_plan,
             fill,
             par: if opts.parallel {
                 Par::rayon(0)
@@ -376,11 +387,19 @@ impl Analysis {
         let d = self.permuted_diagonal(d)?;
         let values = self.values(alpha, &d)?;
         let mut l = try_vec(self.chol.len_val(), 0.0)?;
+        let a = SparseColMatRef::new(self.pattern.as_ref(), &values);
+        if let (SymbolicCholeskyRaw::Supernodal(sn), Some(plan)) =
+            (self.chol.raw(), &self.numeric_plan)
+        {
+            numeric::factorize(sn, plan, a, &mut l, self.par)
+                .map_err(|c| self.not_pd(c, "<= 0".into()))?;
+            self.check_pivots(&l, &values)?;
+            return Ok(l);
+        }
         let req = self
             .chol
             .factorize_numeric_llt_scratch::<f64>(self.par, Default::default());
         let mut mem = MemBuffer::try_new(req).map_err(|_| oom("factorisation workspace"))?;
-        let a = SparseColMatRef::new(self.pattern.as_ref(), &values);
         // The stored triangle is the one faer reads, so no copy is made;
         // faer's simplicial kernel reports the failing column plus one.
         let (side, shift) = match self.chol.raw() {
