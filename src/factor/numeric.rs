@@ -337,11 +337,7 @@ impl Context<'_> {
             local_row[row] = w + i;
         }
         let at = |row: usize, local_row: &[usize]| {
-            if row < s1 {
-                row - s0
-            } else {
-                local_row[row]
-            }
+            if row < s1 { row - s0 } else { local_row[row] }
         };
 
         panel.fill(0.0);
@@ -421,7 +417,7 @@ impl Context<'_> {
         if w == 1 {
             let pivot = top[(0, 0)];
             // NaN is not positive either.
-            if !(pivot > 0.0) {
+            if pivot.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
                 return Err(s0);
             }
             let l = pivot.sqrt();
@@ -445,5 +441,145 @@ impl Context<'_> {
         }
         solve_lower_triangular_in_place(top.as_ref(), bottom.transpose_mut(), par);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use faer::sparse::linalg::cholesky::SymbolicCholeskyRaw;
+
+    use crate::factor::{Diagonal, Factor, FactorOptions, SystemSpec};
+    use crate::operator::{Laplacian, LaplacianOptions};
+    use crate::sequence::MeshSequence;
+
+    fn operator(seq: Arc<MeshSequence>) -> Laplacian {
+        Laplacian::new(seq, &LaplacianOptions::default()).unwrap()
+    }
+
+    /// `L` of `M - W + diag(d)` (d on a few unknowns) with the given options,
+    /// on a rayon pool of `threads` threads.
+    fn l_values(lap: &Laplacian, parallel: bool, threads: usize) -> (Factor, Vec<f64>) {
+        let mass = lap.mass().to_vec();
+        let n = mass.len();
+        let idx: Vec<u32> = (0..n as u32).step_by(97).collect();
+        let w: Vec<f64> = idx.iter().map(|&i| 1.0 + (i % 5) as f64).collect();
+        let spec = SystemSpec {
+            stiffness: lap.stiffness(),
+            mass: &mass,
+            alpha: 0.5,
+            diagonal: Diagonal::Sparse {
+                indices: &idx,
+                weights: &w,
+            },
+            free: None,
+            n_vertices: Some(lap.sequence().n_vertices()),
+        };
+        let opts = FactorOptions {
+            parallel,
+            ..FactorOptions::default()
+        };
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let f = pool.install(|| Factor::new(&spec, &opts).unwrap());
+        let l = f.l_values.clone();
+        (f, l)
+    }
+
+    fn real_or_bar(name: &str, k: usize) -> Arc<MeshSequence> {
+        crate::test_data::load_frames(name, k).unwrap_or_else(|| {
+            Arc::new(
+                crate::synthetic::BarShape::default()
+                    .bending_sequence(24, 1.5)
+                    .unwrap(),
+            )
+        })
+    }
+
+    #[test]
+    fn the_plan_has_parallel_subtrees_and_levels_above_them() {
+        let lap = operator(real_or_bar("elastic-cow", 6));
+        let (f, _) = l_values(&lap, true, 1);
+        let plan = f.analysis.numeric_plan.as_ref().expect("a parallel plan");
+        let SymbolicCholeskyRaw::Supernodal(sn) = f.analysis.chol.raw() else {
+            panic!("a supernodal factor");
+        };
+        let (subtrees, levels) = plan.shape();
+        assert!(subtrees >= 8, "{subtrees} subtrees");
+        assert!(levels >= 2, "{levels} levels");
+        // Every supernode in exactly one part; every descendant of a level's
+        // supernode in a subtree or an earlier level.
+        let ns = sn.n_supernodes();
+        let mut stage = vec![usize::MAX; ns];
+        for nodes in &plan.subtrees {
+            for &s in nodes {
+                assert_eq!(stage[s], usize::MAX);
+                stage[s] = 0;
+            }
+        }
+        for (l, nodes) in plan.levels.iter().enumerate() {
+            for &s in nodes {
+                assert_eq!(stage[s], usize::MAX);
+                stage[s] = l + 1;
+            }
+        }
+        assert!(stage.iter().all(|&t| t != usize::MAX));
+        for s in 0..ns {
+            for &d in plan.updaters(s) {
+                assert!(d < s);
+                if stage[s] == 0 {
+                    // Within one subtree.
+                    assert_eq!(stage[d], 0);
+                    let t = plan.subtrees.iter().position(|n| n.contains(&s));
+                    assert!(plan.subtrees[t.unwrap()].contains(&d));
+                } else {
+                    assert!(stage[d] < stage[s], "supernode {s} reads {d}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_factor_is_bit_identical_for_one_and_two_threads() {
+        let lap = operator(real_or_bar("samba", 5));
+        let (_, one) = l_values(&lap, true, 1);
+        let (_, two) = l_values(&lap, true, 2);
+        assert!(one.len() == two.len());
+        let differ = one
+            .iter()
+            .zip(&two)
+            .filter(|(a, b)| a.to_bits() != b.to_bits());
+        assert_eq!(differ.count(), 0, "1 and 2 threads give different bits");
+    }
+
+    #[test]
+    fn the_factor_agrees_with_faers_to_rounding() {
+        for name in ["elastic-cow", "horse-gallop"] {
+            let lap = operator(real_or_bar(name, 4));
+            let (ours, l) = l_values(&lap, true, 2);
+            let (faers, reference) = l_values(&lap, false, 1);
+            assert_eq!(ours.analysis.perm, faers.analysis.perm);
+            assert_eq!(l.len(), reference.len());
+            // Entry-wise, relative to the largest entry of L (an entry may
+            // be a small result of cancellation).
+            let scale = reference.iter().fold(0.0f64, |m, &x| m.max(x.abs()));
+            let worst = l
+                .iter()
+                .zip(&reference)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f64, f64::max);
+            assert!(
+                worst <= 1e-12 * scale,
+                "{name}: max |L - L_faer| = {worst:.3e}, max |L| = {scale:.3e}"
+            );
+            let differ = l.iter().zip(&reference).filter(|(a, b)| a != b).count();
+            eprintln!(
+                "{name}: {differ} of {} entries differ, max diff {worst:.2e} (scale {scale:.2e})",
+                l.len()
+            );
+        }
     }
 }
