@@ -329,6 +329,8 @@ fn main() {
         opts_label(&opts)
     );
     let mut table = String::new();
+    let mut numeric_table = String::new();
+    let cn_of = |c: Option<Timing>| c.map(|c| c.numeric);
     for name in names {
         let seq = load(&data, name);
         let (v, k) = (seq.n_vertices(), seq.n_frames());
@@ -339,6 +341,13 @@ fn main() {
                 study(&s, &mass, v, &case, runs);
             }
             let (m, _) = bench_meshseq(&s, &mass, v, &case, &opts, runs);
+            // The other numeric factorisation: faer's sequential one or the
+            // subtree-parallel one, whichever is not the default.
+            let other_opts = FactorOptions {
+                parallel: !opts.parallel,
+                ..opts
+            };
+            let (o, _) = bench_meshseq(&s, &mass, v, &case, &other_opts, runs);
             let mtx = out_dir.join(format!(
                 "meshseq-{name}-{}.mtx",
                 if case.alpha > 0.0 {
@@ -356,6 +365,26 @@ fn main() {
                 .filter(|_| s.n() <= eigen_max_n)
                 .and_then(|p| run_external(p, &mtx, runs));
             let _ = std::fs::remove_file(&mtx);
+            let other_label = if other_opts.parallel { "par" } else { "seq" };
+            println!(
+                "  meshseq {other_label}: analysis {:>8.4} s  numeric {:>8.4} s  solve(4) {:>8.4} s  residual {:.1e}",
+                o.symbolic, o.numeric, o.solve, o.residual
+            );
+            let (seq_t, par_t) = if other_opts.parallel { (m, o) } else { (o, m) };
+            writeln!(
+                numeric_table,
+                "| {name} | {} | {:.3} | {:.3} | {:.2} | {} | {} | {:.4} | {:.4} | {} |",
+                case.name,
+                seq_t.numeric,
+                par_t.numeric,
+                par_t.numeric / seq_t.numeric,
+                ratio(seq_t.numeric, cn_of(c)),
+                ratio(par_t.numeric, cn_of(c)),
+                seq_t.solve,
+                par_t.solve,
+                ratio(par_t.symbolic, c.map(|c| c.symbolic)),
+            )
+            .expect("string");
             for (label, t) in [("meshseq", Some(m)), ("CHOLMOD", c), ("Eigen", e)] {
                 if let Some(t) = t {
                     println!(
@@ -393,4 +422,10 @@ fn main() {
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|");
     print!("{table}");
+    println!();
+    println!(
+        "| sequence | system | numeric seq (s) | numeric par (s) | par / seq | seq vs CHOLMOD | par vs CHOLMOD | solve seq (s) | solve par (s) | analysis vs CHOLMOD |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    print!("{numeric_table}");
 }
