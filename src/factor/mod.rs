@@ -71,10 +71,14 @@ pub struct FactorOptions {
     pub ordering: Ordering,
     /// Supernodal (blocked, dense kernels) rather than simplicial LLᵀ.
     pub supernodal: bool,
-    /// Run faer's dense kernels on the rayon pool (`Par::rayon`) instead of
-    /// sequentially. Supernodal solves run independent subtrees of the
-    /// elimination tree on the pool either way. Results do not depend on the
-    /// thread count.
+    /// Use the rayon pool for the numeric factorisation. Supernodal: meshseq's
+    /// own supernodal LLᵀ factorises independent subtrees of the supernodal
+    /// elimination tree in parallel, and the largest supernodes above them
+    /// run faer's dense kernels with `Par::rayon`. Simplicial: faer's numeric
+    /// factorisation with `Par::rayon`. `false`: faer's sequential numeric
+    /// factorisation. The dense kernels of the solves use the
+    /// same `Par`; supernodal solves run independent subtrees on the pool
+    /// either way. Results do not depend on the thread count.
     pub parallel: bool,
 }
 
