@@ -582,4 +582,54 @@ mod tests {
             );
         }
     }
+
+    #[test]
+    fn a_failing_pivot_is_named_as_the_sequential_factorisation_names_it() {
+        // A = diag(a) with two negative entries: faer's sequential
+        // factorisation names the first of them in elimination order; the
+        // parallel one must name the same, for any number of threads.
+        let n = 300;
+        let p = crate::sparse::SparsityPattern::new(n, (0..=n).collect(), (0..n as u32).collect())
+            .unwrap();
+        let a: Vec<f64> = (0..n)
+            .map(|i| {
+                if i == 41 || i == 217 {
+                    -1.0
+                } else {
+                    1.0 + i as f64
+                }
+            })
+            .collect();
+        let minus_a: Vec<f64> = a.iter().map(|x| -x).collect();
+        let s = crate::sparse::CsrMatrix::new(Arc::new(p), minus_a).unwrap();
+        let mass = vec![0.0; n];
+        let spec = SystemSpec {
+            stiffness: &s,
+            mass: &mass,
+            alpha: 0.0,
+            diagonal: Diagonal::None,
+            free: None,
+            n_vertices: None,
+        };
+        let message = |parallel: bool, threads: usize| {
+            let opts = FactorOptions {
+                parallel,
+                ..FactorOptions::default()
+            };
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let err = pool.install(|| Factor::new(&spec, &opts)).unwrap_err();
+            assert_eq!(err.kind(), crate::error::ErrorKind::NotPositiveDefinite);
+            err.to_string()
+        };
+        let sequential = message(false, 1);
+        assert!(
+            sequential.contains("unknown 41 ") || sequential.contains("unknown 217 "),
+            "{sequential}"
+        );
+        assert_eq!(message(true, 1), sequential);
+        assert_eq!(message(true, 2), sequential);
+    }
 }
