@@ -22,6 +22,9 @@
 //! * [`ArapSession`]: space-time ARAP editing — region of interest, frame
 //!   window, [`KeyFrame`]s, [`deform`](ArapSession::deform), `reset`
 //!   ([`ArapOptions`]); [`FrameEditor`] edits one frame statically.
+//! * [`Spectrum`]: the `k` smallest eigenpairs of `-W phi = lambda M phi`
+//!   (shift-invert block Lanczos on the factor, [`SpectrumOptions`]), with
+//!   spectral filtering, heat-kernel signatures and projection coefficients.
 //! * [`Error`] with a stable [`ErrorKind`] and a message naming the culprit.
 //! * [`io`] reads and writes OBJ frames; [`BarShape`] makes procedural test
 //!   sequences; [`geometry`] has the `[f64; 3]` point type.
@@ -101,6 +104,7 @@ mod operator;
 mod quadrature;
 mod sequence;
 mod sparse;
+mod spectrum;
 mod synthetic;
 #[cfg(test)]
 mod test_data;
@@ -119,6 +123,10 @@ pub use operator::{Laplacian, LaplacianOptions, space_time_pattern};
 pub use quadrature::Quadrature;
 pub use sequence::{Degeneracies, DegeneratePolicy, MeshSequence, SequenceOptions};
 pub use sparse::{CsrMatrix, SparsityPattern};
+pub use spectrum::{
+    DEFAULT_BLOCK_SIZE, DEFAULT_MAX_RESTARTS, DEFAULT_SHIFT_SCALE, DEFAULT_SPECTRUM_TOLERANCE,
+    Spectrum, SpectrumOptions, SpectrumProgress, SpectrumReport,
+};
 pub use synthetic::{BarShape, BarTessellation};
 pub use weighting::{DEFAULT_GAUSSIAN_RADIUS, DEFAULT_GAUSSIAN_SIGMA, TemporalBand, Weighting};
 
