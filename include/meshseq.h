@@ -628,6 +628,11 @@ typedef struct meshseq_sequence_options {
 #define MESHSEQ_ERR_QUADRATURE_NOT_CONVERGED 40
 
 /**
+ * An eigensolver did not reach its tolerance within its restart limit.
+ */
+#define MESHSEQ_ERR_NOT_CONVERGED 41
+
+/**
  * A system matrix is singular or indefinite.
  */
 #define MESHSEQ_ERR_NOT_POSITIVE_DEFINITE 50

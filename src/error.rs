@@ -57,6 +57,9 @@ pub enum ErrorKind {
     Cancelled,
     /// A region that nothing anchors (its solve would be singular).
     Unanchored,
+    /// An iterative eigensolver did not reach its tolerance within its
+    /// restart limit.
+    NotConverged,
 }
 
 /// An error with a message naming the culprit, and for [`ErrorKind::Io`]

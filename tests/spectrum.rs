@@ -562,3 +562,20 @@ fn shared_sequences_k50() {
         eprintln!("{name}: {:?}", s.report());
     }
 }
+
+#[test]
+fn the_restart_limit_is_an_error() {
+    let lap = laplacian(
+        small_bar().bending_sequence(8, 1.2).unwrap(),
+        1.0,
+        SpatialDual::Cotangent,
+    );
+    let opts = SpectrumOptions {
+        k: 24,
+        max_restarts: 0,
+        ..Default::default()
+    };
+    let e = Spectrum::new(&lap, &opts, None).unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::NotConverged);
+    assert!(e.message().contains("max_restarts = 0"), "{}", e.message());
+}

@@ -50,6 +50,8 @@ pub const MESHSEQ_ERR_ZERO_AREA_TRIANGLE: meshseq_status = 29;
 pub const MESHSEQ_ERR_COLLAPSING_TRIANGLE: meshseq_status = 30;
 /// A time integral did not converge within the quadrature depth limit.
 pub const MESHSEQ_ERR_QUADRATURE_NOT_CONVERGED: meshseq_status = 40;
+/// An eigensolver did not reach its tolerance within its restart limit.
+pub const MESHSEQ_ERR_NOT_CONVERGED: meshseq_status = 41;
 /// A system matrix is singular or indefinite.
 pub const MESHSEQ_ERR_NOT_POSITIVE_DEFINITE: meshseq_status = 50;
 /// Nothing anchors a region of an editing session (its solve would be singular).
@@ -90,6 +92,7 @@ pub(crate) fn status_of(kind: ErrorKind) -> meshseq_status {
         K::FrameMismatch => MESHSEQ_ERR_FRAME_MISMATCH,
         K::Cancelled => MESHSEQ_ERR_CANCELLED,
         K::Unanchored => MESHSEQ_ERR_UNANCHORED,
+        K::NotConverged => MESHSEQ_ERR_NOT_CONVERGED,
         // Every kind of the library has its code above; a kind added without
         // one is a bug, reported as such rather than as a wrong code.
         _ => MESHSEQ_ERR_INTERNAL,
@@ -120,6 +123,7 @@ pub(crate) fn describe(status: meshseq_status) -> &'static str {
         MESHSEQ_ERR_ZERO_AREA_TRIANGLE => "zero-area triangle\0",
         MESHSEQ_ERR_COLLAPSING_TRIANGLE => "triangle collapses between frames\0",
         MESHSEQ_ERR_QUADRATURE_NOT_CONVERGED => "time quadrature did not converge\0",
+        MESHSEQ_ERR_NOT_CONVERGED => "eigensolver did not converge\0",
         MESHSEQ_ERR_NOT_POSITIVE_DEFINITE => "matrix not positive definite\0",
         MESHSEQ_ERR_UNANCHORED => "region not anchored\0",
         MESHSEQ_ERR_CANCELLED => "cancelled\0",

@@ -22,16 +22,25 @@ pub(crate) fn gram(mass: &[f64], a: &[f64], ca: usize, b: &[f64], cb: usize) -> 
         .into_par_iter()
         .map(|c| {
             let rows = c * CHUNK..n.min((c + 1) * CHUNK);
+            let len = rows.len();
             let mut g = vec![0.0; ca * cb];
-            let mut mb = vec![0.0; rows.len()];
+            // M B on this chunk, each column of A read once.
+            let mut mb = vec![0.0; len * cb];
             for j in 0..cb {
                 let bj = &b[j * n..(j + 1) * n][rows.clone()];
-                for ((t, &m), &x) in mb.iter_mut().zip(&mass[rows.clone()]).zip(bj) {
+                for ((t, &m), &x) in mb[j * len..(j + 1) * len]
+                    .iter_mut()
+                    .zip(&mass[rows.clone()])
+                    .zip(bj)
+                {
                     *t = m * x;
                 }
-                for i in 0..ca {
-                    let ai = &a[i * n..(i + 1) * n][rows.clone()];
-                    g[j * ca + i] = ai.iter().zip(&mb).map(|(x, y)| x * y).sum::<f64>();
+            }
+            for i in 0..ca {
+                let ai = &a[i * n..(i + 1) * n][rows.clone()];
+                for j in 0..cb {
+                    let mbj = &mb[j * len..(j + 1) * len];
+                    g[j * ca + i] = ai.iter().zip(mbj).map(|(x, y)| x * y).sum::<f64>();
                 }
             }
             g
@@ -75,13 +84,15 @@ pub(crate) fn times_add(
     }
     chunks.par_iter_mut().enumerate().for_each(|(c, cols)| {
         let r0 = c * CHUNK;
-        for (j, out) in cols.iter_mut().enumerate() {
-            for i in 0..ca {
+        let len = cols.first().map_or(0, |o| o.len());
+        // Each column of A read once for all output columns.
+        for i in 0..ca {
+            let ai = &a[i * n + r0..i * n + r0 + len];
+            for (j, out) in cols.iter_mut().enumerate() {
                 let w = scale * s[j * ca + i];
                 if w == 0.0 {
                     continue;
                 }
-                let ai = &a[i * n + r0..i * n + r0 + out.len()];
                 for (o, &x) in out.iter_mut().zip(ai) {
                     *o += w * x;
                 }
@@ -103,9 +114,10 @@ pub(crate) fn m_norms(mass: &[f64], x: &[f64], c: usize) -> Vec<f64> {
 
 /// M-orthogonalises the block `p` (`n x c`) against the M-orthonormal
 /// blocks `qs` (each `(q, columns)`, `q` column-major `n x columns`, all
-/// mutually M-orthogonal) and orthonormalises it within itself: column by
-/// column, two passes of Gram–Schmidt against every `q` and the columns
-/// already accepted.
+/// mutually M-orthogonal) and orthonormalises it within itself: two passes
+/// of block Gram–Schmidt against every `q`, then two passes of Gram–Schmidt
+/// against the columns already accepted, column by column (and once more
+/// against everything when a column loses more than half its norm there).
 ///
 /// Returns `R` (column-major `c x c`, upper triangular) with
 /// `p_in - sum_q Q Q^T M p_in = P_out R`. A column whose norm falls below
@@ -124,12 +136,34 @@ pub(crate) fn orthonormalise(
 ) -> Vec<f64> {
     let n = mass.len();
     let mut r = vec![0.0; c * c];
+    let entry = m_norms(mass, p, c);
+    // Block passes against the kept blocks.
+    for _ in 0..2 {
+        for &(q, cq) in qs {
+            project_out(mass, q, cq, p, c);
+        }
+    }
     let mut draws = 0usize;
     for j in 0..c {
         let mut is_fresh = false;
+        let mut reference = entry[j];
         loop {
-            let reference = m_norms(mass, &p[j * n..(j + 1) * n], 1)[0];
+            let before = m_norms(mass, &p[j * n..(j + 1) * n], 1)[0];
             for _ in 0..2 {
+                let (done, rest) = p.split_at_mut(j * n);
+                let col = &mut rest[..n];
+                let h = gram(mass, done, j, col, 1);
+                times_add(n, done, j, &h, 1, -1.0, col);
+                if !is_fresh {
+                    for (i, &hi) in h.iter().enumerate() {
+                        r[j * c + i] += hi;
+                    }
+                }
+            }
+            let mut norm = m_norms(mass, &p[j * n..(j + 1) * n], 1)[0];
+            if norm > drop * reference && norm < 0.5 * before {
+                // Cancellation inside the block magnifies what the block
+                // passes left of the kept blocks: once more against all.
                 let (done, rest) = p.split_at_mut(j * n);
                 let col = &mut rest[..n];
                 for &(q, cq) in qs {
@@ -142,9 +176,9 @@ pub(crate) fn orthonormalise(
                         r[j * c + i] += hi;
                     }
                 }
+                norm = m_norms(mass, col, 1)[0];
             }
             let col = &mut p[j * n..(j + 1) * n];
-            let norm = m_norms(mass, col, 1)[0];
             if norm > drop * reference && norm > 0.0 {
                 col.iter_mut().for_each(|x| *x /= norm);
                 if !is_fresh {
@@ -156,6 +190,12 @@ pub(crate) fn orthonormalise(
             is_fresh = true;
             draws += 1;
             col.copy_from_slice(&fresh(draws));
+            reference = m_norms(mass, col, 1)[0];
+            for _ in 0..2 {
+                for &(q, cq) in qs {
+                    project_out(mass, q, cq, col, 1);
+                }
+            }
         }
     }
     r

@@ -269,15 +269,28 @@ pub(super) fn run(
                     ));
                 }
             }
-            let out_of_restarts = m + b > m_max(nl) && report.restarts >= opts.max_restarts;
-            if leading == need || out_of_restarts {
+            if m + b > m_max(nl) && report.restarts >= opts.max_restarts && leading < need {
+                return Err(Error::new(
+                    ErrorKind::NotConverged,
+                    format!(
+                        "the spectrum did not converge in max_restarts = {} restarts: {} of \
+                         k = {k} pairs met tolerance {:e} ({} block steps, {} solves)",
+                        opts.max_restarts,
+                        nl + leading,
+                        opts.tolerance,
+                        report.steps,
+                        op.solves
+                    ),
+                ));
+            }
+            if leading == need {
                 let t = Instant::now();
                 let idx: Vec<usize> = (0..need).collect();
                 let y = times(n, &v, m, &select(&s, m, &idx), need);
                 x.extend_from_slice(&y);
                 theta_x.extend_from_slice(&theta[..need]);
                 nl = k;
-                report.converged = leading == need;
+                report.converged = true;
                 basis_seconds += t.elapsed().as_secs_f64();
                 break;
             }

@@ -145,8 +145,9 @@ pub struct SpectrumProgress {
 /// What a computation did.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SpectrumReport {
-    /// Whether all `k` pairs met the tolerance (otherwise the best `k`
-    /// Ritz pairs are returned after `max_restarts`).
+    /// Whether all `k` pairs met the tolerance on their true residual
+    /// (the iteration stops on a rigorous bound of it, so this is false only
+    /// when rounding in the final Rayleigh–Ritz step exceeds the bound).
     pub converged: bool,
     /// Block Lanczos steps.
     pub steps: usize,
@@ -196,7 +197,8 @@ impl Spectrum {
     /// Errors: [`ErrorKind::InvalidArgument`] for bad options
     /// ([`SpectrumOptions::validate`]) or a zero mass (naming frame and
     /// vertex); [`ErrorKind::Cancelled`] when `progress` returns `false`;
-    /// the factorisation's errors.
+    /// [`ErrorKind::NotConverged`] past `max_restarts`; the factorisation's
+    /// errors.
     pub fn new(
         laplacian: &Laplacian,
         options: &SpectrumOptions,
