@@ -469,3 +469,45 @@ TEST(Weighting, GaussianBandThroughTheWrapper) {
       },
       meshseq::Error);
 }
+
+TEST(Spectrum, PairsAreMOrthonormalAndFilteringProjects) {
+  const TriangleMesh f0 = bending_tube(0.0), f1 = bending_tube(0.3), f2 = bending_tube(0.6),
+                     f3 = bending_tube(1.0);
+  const meshseq::Sequence seq = make_sequence({&f0, &f1, &f2, &f3}, {0.0, 1.0, 2.0, 3.0});
+  const meshseq::Laplacian lap(seq);
+  meshseq_spectrum_options o = meshseq::Spectrum::default_options();
+  EXPECT_EQ(o.tolerance, 1e-10);
+  o.k = 6;
+  meshseq_spectrum_stats stats;
+  std::memset(&stats, 0, sizeof stats);
+  stats.struct_size = sizeof stats;
+  const meshseq::Spectrum sp(lap, &o, nullptr, nullptr, &stats);
+  EXPECT_LE(stats.max_residual, 1e-10);
+  EXPECT_EQ(stats.kernel_dimension, 1u);
+  const std::size_t n = sp.n(), k = sp.k();
+  ASSERT_EQ(k, 6u);
+  const std::vector<double> lambda = sp.eigenvalues(), phi = sp.eigenvectors(), m = lap.mass();
+  EXPECT_LE(std::abs(lambda[0]), 1e-10 * stats.lambda_bound);
+  for (std::size_t i = 1; i < k; ++i) EXPECT_LE(lambda[i - 1], lambda[i]);
+  for (std::size_t i = 0; i < k; ++i)
+    for (std::size_t j = 0; j < k; ++j) {
+      double g = 0;
+      for (std::size_t u = 0; u < n; ++u) g += phi[i * n + u] * m[u] * phi[j * n + u];
+      EXPECT_NEAR(g, i == j ? 1.0 : 0.0, 1e-10);
+    }
+  // Unit gain: the M-orthogonal projection, so filtering twice changes nothing.
+  std::vector<double> x(n);
+  for (std::size_t u = 0; u < n; ++u) x[u] = std::sin(0.37 * static_cast<double>(u));
+  const std::vector<double> ones(k, 1.0);
+  const std::vector<double> y = sp.filter(x, ones), y2 = sp.filter(y, ones);
+  for (std::size_t u = 0; u < n; ++u) EXPECT_NEAR(y2[u], y[u], 1e-12);
+  const std::vector<double> back = sp.reconstruct(sp.coefficients(x));
+  for (std::size_t u = 0; u < n; ++u) EXPECT_NEAR(back[u], y[u], 1e-12);
+  o.sigma = 1.0;
+  EXPECT_THROW(
+      {
+        const meshseq::Spectrum bad(lap, &o);
+        (void)bad;
+      },
+      meshseq::Error);
+}

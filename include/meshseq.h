@@ -170,6 +170,12 @@ typedef struct meshseq_laplacian meshseq_laplacian;
 typedef struct meshseq_sequence meshseq_sequence;
 
 /**
+ * The k smallest eigenpairs of a Laplacian (opaque, immutable; any number of threads may use
+ * one concurrently).
+ */
+typedef struct meshseq_spectrum meshseq_spectrum;
+
+/**
  * Result of every fallible call: `MESHSEQ_OK` (0) or an error code.
  * The detail of the calling thread's last failure is in
  * meshseq_last_error_message().
@@ -521,6 +527,135 @@ typedef struct meshseq_sequence_options {
      */
     uint32_t degenerate_policy;
 } meshseq_sequence_options;
+
+/**
+ * Options of meshseq_spectrum_new(). Initialise with meshseq_spectrum_options_default(),
+ * then change fields. Read during the call only.
+ */
+typedef struct meshseq_spectrum_options {
+    /**
+     * `sizeof(meshseq_spectrum_options)`, set by meshseq_spectrum_options_default().
+     */
+    size_t struct_size;
+    /**
+     * Number of eigenpairs wanted, >= 1, with k + 3 * block_size < n (default 10).
+     */
+    size_t k;
+    /**
+     * The shift: finite and < 0 (-W - sigma M is factorised by Cholesky), or 0 (default) for
+     * -1e-6 * lambda_bound, lambda_bound = max_u sum_v |W_uv| / m_u (>= the largest eigenvalue).
+     * Units of the eigenvalues (1 / length^2).
+     */
+    double sigma;
+    /**
+     * Relative residual tolerance, finite, 0 < tol < 1 (default 1e-10): a pair converges when
+     * ||(-W - lambda M) phi||_{M^-1} <= tol * lambda_bound with phi^T M phi = 1.
+     */
+    double tolerance;
+    /**
+     * Columns per block solve, >= 1 (default 4).
+     */
+    size_t block_size;
+    /**
+     * Thick restarts allowed; past it the call fails with MESHSEQ_ERR_NOT_CONVERGED
+     * (default 200).
+     */
+    size_t max_restarts;
+} meshseq_spectrum_options;
+
+/**
+ * Passed to the spectrum's progress callback after every block step; the pointer is valid
+ * during the callback only.
+ */
+typedef struct meshseq_spectrum_progress {
+    /**
+     * Block Lanczos steps done.
+     */
+    size_t steps;
+    /**
+     * Thick restarts done.
+     */
+    size_t restarts;
+    /**
+     * Columns solved with the factor so far.
+     */
+    size_t solves;
+    /**
+     * Wanted pairs converged so far.
+     */
+    size_t converged;
+    /**
+     * Pairs wanted (k).
+     */
+    size_t wanted;
+} meshseq_spectrum_progress;
+
+/**
+ * Spectrum progress callback: return 0 to go on, any other value to cancel (the call then
+ * returns MESHSEQ_ERR_CANCELLED). Called sequentially while meshseq_spectrum_new() runs, on the
+ * calling thread or one of the library's worker threads; it must not unwind (no C++ throw).
+ */
+typedef int32_t (*meshseq_spectrum_progress_fn)(void *user_data,
+                                                const struct meshseq_spectrum_progress *progress);
+
+/**
+ * What meshseq_spectrum_new() did. Initialise `struct_size` (e.g. with `sizeof`) before
+ * passing it: fields beyond it are not written.
+ */
+typedef struct meshseq_spectrum_stats {
+    /**
+     * `sizeof(meshseq_spectrum_stats)`, set by the caller.
+     */
+    size_t struct_size;
+    /**
+     * Block Lanczos steps.
+     */
+    size_t steps;
+    /**
+     * Thick restarts.
+     */
+    size_t restarts;
+    /**
+     * Columns solved with the factor.
+     */
+    size_t solves;
+    /**
+     * Dimension of the kernel of W (connected components).
+     */
+    size_t kernel_dimension;
+    /**
+     * The shift used.
+     */
+    double sigma;
+    /**
+     * lambda_bound = max_u sum_v |W_uv| / m_u.
+     */
+    double lambda_bound;
+    /**
+     * Largest relative true residual ||(-W - lambda M) phi||_{M^-1} / lambda_bound.
+     */
+    double max_residual;
+    /**
+     * max |Phi^T M Phi - I|.
+     */
+    double orthonormality_error;
+    /**
+     * Wall-clock seconds factorising -W - sigma M.
+     */
+    double factor_seconds;
+    /**
+     * Wall-clock seconds in triangular solves.
+     */
+    double solve_seconds;
+    /**
+     * Wall-clock seconds in orthogonalisation, Rayleigh-Ritz and restarts.
+     */
+    double basis_seconds;
+    /**
+     * Wall-clock seconds in total.
+     */
+    double total_seconds;
+} meshseq_spectrum_stats;
 
 /**
  * Success.
@@ -1702,6 +1837,181 @@ meshseq_status meshseq_sequence_bounding_box(const struct meshseq_sequence *sequ
 meshseq_status meshseq_sequence_degenerate_counts(const struct meshseq_sequence *sequence,
                                                   size_t *n_zero_area,
                                                   size_t *n_collapsing);
+
+/**
+ * Fills `opts` with the defaults (and sets `opts->struct_size`).
+ *
+ * @param opts Out: the options to initialise (every field is written). Must not be NULL.
+ * @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT or MESHSEQ_ERR_INTERNAL.
+ */
+meshseq_status meshseq_spectrum_options_default(struct meshseq_spectrum_options *opts);
+
+/**
+ * Computes the k smallest eigenpairs of -W phi = lambda M phi (lambda >= 0, phi M-orthonormal)
+ * of a Laplacian: factorisation of -W - sigma M, then thick-restart block Lanczos on the
+ * shift-inverted operator; the kernel (one constant per connected component) is exact.
+ *
+ * @param laplacian The Laplacian (borrowed for the call, not changed; the spectrum keeps what it
+ *                  needs, so the Laplacian may be freed first). Must not be NULL.
+ * @param opts      Options (read during the call only), or NULL for the defaults.
+ * @param progress  Called after every block step, or NULL; see meshseq_spectrum_progress_fn.
+ * @param user_data Passed to `progress` as is; never dereferenced by the library. May be NULL.
+ * @param stats     Out (may be NULL): what the computation did; its struct_size must be set by the
+ *                  caller (fields beyond it are not written). Written only on success.
+ * @param out       Out: the new spectrum, owned by the caller (release with
+ *                  meshseq_spectrum_free()). Must not be NULL; written only on success.
+ * @return MESHSEQ_OK; MESHSEQ_ERR_INVALID_ARGUMENT (k, sigma, tolerance, block_size, k too large
+ *         for n, a struct_size; named); MESHSEQ_ERR_NOT_CONVERGED (max_restarts reached);
+ *         MESHSEQ_ERR_CANCELLED (the callback asked); MESHSEQ_ERR_NOT_POSITIVE_DEFINITE
+ *         (factorisation); MESHSEQ_ERR_NULL_ARGUMENT; MESHSEQ_ERR_SIZE_OVERFLOW;
+ *         MESHSEQ_ERR_OUT_OF_MEMORY; MESHSEQ_ERR_POISONED (the Laplacian); MESHSEQ_ERR_INTERNAL.
+ */
+meshseq_status meshseq_spectrum_new(const struct meshseq_laplacian *laplacian,
+                                    const struct meshseq_spectrum_options *opts,
+                                    meshseq_spectrum_progress_fn progress,
+                                    void *user_data,
+                                    struct meshseq_spectrum_stats *stats,
+                                    struct meshseq_spectrum **out);
+
+/**
+ * Releases a spectrum. NULL is a no-op.
+ *
+ * @param spectrum The spectrum to release (owned by the caller until now), or NULL. It must not be
+ *                 in use by another call; it is invalid afterwards.
+ */
+void meshseq_spectrum_free(struct meshseq_spectrum *spectrum);
+
+/**
+ * Counts. Any out-pointer may be NULL.
+ *
+ * @param spectrum The spectrum (borrowed for the call; not changed). Must not be NULL.
+ * @param n        Out (may be NULL): the number of unknowns n = V*K (rows of the eigenvectors).
+ * @param k        Out (may be NULL): the number of eigenpairs.
+ * @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT (spectrum NULL; nothing written),
+ *         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+ */
+meshseq_status meshseq_spectrum_dims(const struct meshseq_spectrum *spectrum,
+                                     size_t *n,
+                                     size_t *k);
+
+/**
+ * Copies the eigenvalues, #k doubles, ascending (units 1 / length^2).
+ *
+ * @param spectrum The spectrum (borrowed for the call; not changed). Must not be NULL.
+ * @param out      Out: receives #k doubles. Must not be NULL.
+ * @param capacity Number of doubles `out` holds (>= k).
+ * @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL, MESHSEQ_ERR_NULL_ARGUMENT,
+ *         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL; on failure nothing is written.
+ */
+meshseq_status meshseq_spectrum_eigenvalues(const struct meshseq_spectrum *spectrum,
+                                            double *out,
+                                            size_t capacity);
+
+/**
+ * Copies all eigenvectors, #n*k doubles, column-major (column i is eigenvector i, row k*V+j is
+ * vertex j of frame k), M-orthonormal.
+ *
+ * @param spectrum The spectrum (borrowed for the call; not changed). Must not be NULL.
+ * @param out      Out: receives #n*k doubles. Must not be NULL.
+ * @param capacity Number of doubles `out` holds (>= n*k).
+ * @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL, MESHSEQ_ERR_NULL_ARGUMENT,
+ *         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL; on failure nothing is written.
+ */
+meshseq_status meshseq_spectrum_eigenvectors(const struct meshseq_spectrum *spectrum,
+                                             double *out,
+                                             size_t capacity);
+
+/**
+ * Copies one eigenvector, #n doubles (row k*V+j is vertex j of frame k).
+ *
+ * @param spectrum The spectrum (borrowed for the call; not changed). Must not be NULL.
+ * @param index    Which eigenvector, < k.
+ * @param out      Out: receives #n doubles. Must not be NULL.
+ * @param capacity Number of doubles `out` holds (>= n).
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (index >= k), MESHSEQ_ERR_BUFFER_TOO_SMALL,
+ *         MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL; on failure
+ *         nothing is written.
+ */
+meshseq_status meshseq_spectrum_eigenvector(const struct meshseq_spectrum *spectrum,
+                                            size_t index,
+                                            double *out,
+                                            size_t capacity);
+
+/**
+ * Projection coefficients C = Phi^T M X of `ncols` signals.
+ *
+ * @param spectrum The spectrum (borrowed for the call; not changed). Must not be NULL.
+ * @param x        #n*ncols doubles, column-major (row k*V+j: vertex j of frame k; e.g. the
+ *                 positions as three columns x, y, z). Read during the call only; must not be NULL.
+ * @param ncols    Number of signals (>= 1).
+ * @param out      Out: #k*ncols doubles, column-major; must not overlap `x` nor be NULL.
+ *                 Written only on success.
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (ncols = 0, overlap),
+ *         MESHSEQ_ERR_SIZE_OVERFLOW, MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_OUT_OF_MEMORY,
+ *         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+ */
+meshseq_status meshseq_spectrum_coefficients(const struct meshseq_spectrum *spectrum,
+                                             const double *x,
+                                             size_t ncols,
+                                             double *out);
+
+/**
+ * Reconstruction X = Phi C from coefficients.
+ *
+ * @param spectrum     The spectrum (borrowed for the call; not changed). Must not be NULL.
+ * @param coefficients #k*ncols doubles, column-major. Read during the call only; must not be NULL.
+ * @param ncols        Number of signals (>= 1).
+ * @param out          Out: #n*ncols doubles, column-major (row k*V+j); must not overlap
+ *                     `coefficients` nor be NULL. Written only on success.
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (ncols = 0, overlap),
+ *         MESHSEQ_ERR_SIZE_OVERFLOW, MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_OUT_OF_MEMORY,
+ *         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+ */
+meshseq_status meshseq_spectrum_reconstruct(const struct meshseq_spectrum *spectrum,
+                                            const double *coefficients,
+                                            size_t ncols,
+                                            double *out);
+
+/**
+ * Spectral filter Y = sum_i gain[i] phi_i phi_i^T M X of `ncols` signals (gain 1 on every pair:
+ * the M-orthogonal projection onto their span).
+ *
+ * @param spectrum The spectrum (borrowed for the call; not changed). Must not be NULL.
+ * @param x        #n*ncols doubles, column-major (row k*V+j). Read during the call only; must not
+ *                 be NULL.
+ * @param ncols    Number of signals (>= 1).
+ * @param gain     #k finite doubles, one per eigenvalue (ascending order). Read during the call
+ *                 only; must not be NULL.
+ * @param out      Out: #n*ncols doubles, column-major; must not overlap `x` nor be NULL. Written
+ *                 only on success.
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (ncols = 0, overlap, a non-finite gain;
+ *         named), MESHSEQ_ERR_SIZE_OVERFLOW, MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_OUT_OF_MEMORY,
+ *         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+ */
+meshseq_status meshseq_spectrum_filter(const struct meshseq_spectrum *spectrum,
+                                       const double *x,
+                                       size_t ncols,
+                                       const double *gain,
+                                       double *out);
+
+/**
+ * The space-time heat-kernel signature HKS(u, t) = sum_i exp(-lambda_i t) phi_i(u)^2 of every
+ * vertex-frame u = k*V+j, for each of `n_times` times.
+ *
+ * @param spectrum The spectrum (borrowed for the call; not changed). Must not be NULL.
+ * @param times    #n_times doubles, finite and >= 0 (units length^2). Read during the call only;
+ *                 must not be NULL.
+ * @param n_times  Number of times (>= 1).
+ * @param out      Out: #n*n_times doubles, column-major (column j for times[j], row u); must not
+ *                 overlap `times` nor be NULL. Written only on success.
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (n_times = 0, overlap, a negative or
+ *         non-finite time; named), MESHSEQ_ERR_SIZE_OVERFLOW, MESHSEQ_ERR_NULL_ARGUMENT,
+ *         MESHSEQ_ERR_OUT_OF_MEMORY, MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+ */
+meshseq_status meshseq_spectrum_heat_kernel_signature(const struct meshseq_spectrum *spectrum,
+                                                      const double *times,
+                                                      size_t n_times,
+                                                      double *out);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -402,6 +402,97 @@ private:
     Owner h_;
 };
 
+/// The k smallest eigenpairs of -W phi = lambda M phi of a Laplacian (wraps meshseq_spectrum).
+/// Immutable: any number of threads may use one.
+class Spectrum {
+public:
+    /// Options initialised by meshseq_spectrum_options_default().
+    static meshseq_spectrum_options default_options() {
+        meshseq_spectrum_options o;
+        check(meshseq_spectrum_options_default(&o));
+        return o;
+    }
+
+    /// Computes the pairs (meshseq_spectrum_new); `stats`, when given, receives what it did.
+    explicit Spectrum(const Laplacian &laplacian, const meshseq_spectrum_options *options = nullptr,
+                      meshseq_spectrum_progress_fn progress = nullptr, void *user_data = nullptr,
+                      meshseq_spectrum_stats *stats = nullptr) {
+        detail::ensure_version();
+        meshseq_spectrum_stats local;
+        std::memset(&local, 0, sizeof local);
+        local.struct_size = sizeof local;
+        meshseq_spectrum *out = nullptr;
+        check(meshseq_spectrum_new(laplacian.get(), options, progress, user_data,
+                                   stats ? stats : &local, &out));
+        h_ = Owner(out);
+    }
+
+    /// Number of unknowns V*K.
+    std::size_t n() const { return dims()[0]; }
+    /// Number of pairs.
+    std::size_t k() const { return dims()[1]; }
+
+    /// The eigenvalues, ascending (#k).
+    std::vector<double> eigenvalues() const {
+        std::vector<double> v(k());
+        check(meshseq_spectrum_eigenvalues(get(), v.data(), v.size()));
+        return v;
+    }
+    /// All eigenvectors, #n*k column-major, M-orthonormal.
+    std::vector<double> eigenvectors() const {
+        std::vector<double> v(n() * k());
+        check(meshseq_spectrum_eigenvectors(get(), v.data(), v.size()));
+        return v;
+    }
+    /// Eigenvector `index` (#n).
+    std::vector<double> eigenvector(std::size_t index) const {
+        std::vector<double> v(n());
+        check(meshseq_spectrum_eigenvector(get(), index, v.data(), v.size()));
+        return v;
+    }
+    /// Coefficients Phi^T M X (#k*ncols) of `ncols` column-major signals (#n*ncols).
+    std::vector<double> coefficients(View<double> x, std::size_t ncols = 1) const {
+        detail::require_size("x", x.size, n() * ncols);
+        std::vector<double> c(k() * ncols);
+        check(meshseq_spectrum_coefficients(get(), x.data, ncols, c.data()));
+        return c;
+    }
+    /// Reconstruction Phi C (#n*ncols) from coefficients (#k*ncols).
+    std::vector<double> reconstruct(View<double> c, std::size_t ncols = 1) const {
+        detail::require_size("coefficients", c.size, k() * ncols);
+        std::vector<double> x(n() * ncols);
+        check(meshseq_spectrum_reconstruct(get(), c.data, ncols, x.data()));
+        return x;
+    }
+    /// sum_i gain[i] phi_i phi_i^T M X (#n*ncols) with #k gains.
+    std::vector<double> filter(View<double> x, View<double> gain, std::size_t ncols = 1) const {
+        detail::require_size("x", x.size, n() * ncols);
+        detail::require_size("gain", gain.size, k());
+        std::vector<double> y(x.size);
+        check(meshseq_spectrum_filter(get(), x.data, ncols, gain.data, y.data()));
+        return y;
+    }
+    /// Heat-kernel signature, #n*times.size() column-major (one column per time).
+    std::vector<double> heat_kernel_signature(View<double> times) const {
+        std::vector<double> h(n() * times.size);
+        check(meshseq_spectrum_heat_kernel_signature(get(), times.data, times.size, h.data()));
+        return h;
+    }
+
+    const meshseq_spectrum *get() const noexcept { return h_.get(); }
+
+private:
+    using Owner = detail::Owner<meshseq_spectrum, meshseq_spectrum_free>;
+
+    std::array<std::size_t, 2> dims() const {
+        std::array<std::size_t, 2> d{};
+        check(meshseq_spectrum_dims(get(), &d[0], &d[1]));
+        return d;
+    }
+
+    Owner h_;
+};
+
 /// Results of an ARAP run (meshseq_arap_stats with struct_size set).
 inline meshseq_arap_stats make_arap_stats() {
     meshseq_arap_stats s;

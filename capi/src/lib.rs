@@ -24,6 +24,7 @@ pub mod laplacian;
 mod last_error;
 mod raw;
 pub mod sequence;
+pub mod spectrum;
 pub mod status;
 mod threads;
 mod versioned;
