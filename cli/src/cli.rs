@@ -30,6 +30,37 @@ pub enum Command {
     /// each weighting scheme, side by side, with the edge-length distortion of
     /// each (no input files needed).
     CompareWeights(CompareWeightsArgs),
+    /// The smallest eigenpairs of the space-time operator (-W phi = lambda M phi):
+    /// eigenvalues, eigenvectors, a picture of the harmonics and a report.
+    Spectrum(SpectrumArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct SpectrumArgs {
+    /// Folder of OBJ frames.
+    pub seq_dir: PathBuf,
+    /// Number of eigenpairs (>= 1).
+    #[arg(long, value_name = "K")]
+    pub k: usize,
+    /// Time scale of the space-time metric, > 0.
+    #[arg(long, value_name = "B", default_value_t = 1.0, value_parser = parse_beta, allow_negative_numbers = true)]
+    pub beta: f64,
+    /// Shift of the shift-invert solver, < 0 (default -1e-6 times the bound on
+    /// the largest eigenvalue).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub sigma: Option<f64>,
+    /// Relative residual tolerance (default 1e-10).
+    #[arg(long, value_name = "TOL")]
+    pub tolerance: Option<f64>,
+    /// Columns per block solve (default 4).
+    #[arg(long, value_name = "B")]
+    pub block_size: Option<usize>,
+    /// Output folder (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// View direction of the picture (looking along -AXIS).
+    #[arg(long, value_enum, default_value_t = ViewAxis::Z)]
+    pub view: ViewAxis,
 }
 
 #[derive(Debug, clap::Args)]

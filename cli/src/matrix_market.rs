@@ -59,6 +59,24 @@ pub fn write_array(w: &mut dyn Write, values: &[f64], comment: &str) -> io::Resu
     Ok(())
 }
 
+/// Writes a dense `rows x cols` matrix (`values` column-major, as the
+/// format stores it).
+pub fn write_dense(
+    w: &mut dyn Write,
+    rows: usize,
+    cols: usize,
+    values: &[f64],
+    comment: &str,
+) -> io::Result<()> {
+    writeln!(w, "%%MatrixMarket matrix array real general")?;
+    write_comment(w, comment)?;
+    writeln!(w, "{rows} {cols}")?;
+    for v in &values[..rows * cols] {
+        writeln!(w, "{v:?}")?;
+    }
+    Ok(())
+}
+
 fn write_comment(w: &mut dyn Write, comment: &str) -> io::Result<()> {
     for line in comment.lines() {
         writeln!(w, "% {line}")?;

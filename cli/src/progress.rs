@@ -4,7 +4,7 @@
 use std::io::IsTerminal;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use meshseq::Progress;
+use meshseq::{Progress, SpectrumProgress};
 
 /// A bar over the iteration limit; hidden unless stderr is a terminal.
 pub struct IterationBar {
@@ -38,6 +38,46 @@ impl IterationBar {
         self.bar.set_message(format!(
             "energy {:.4e}  largest change {:.2e}",
             p.energy, p.max_change
+        ));
+        true
+    }
+
+    /// Removes the bar.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+/// The spectrum's progress bar: converged pairs out of `k`; hidden unless
+/// stderr is a terminal.
+pub struct PairsBar {
+    bar: ProgressBar,
+}
+
+impl PairsBar {
+    /// A bar for `k` pairs.
+    pub fn new(k: usize) -> Self {
+        let bar = ProgressBar::with_draw_target(
+            Some(k as u64),
+            if std::io::stderr().is_terminal() {
+                ProgressDrawTarget::stderr()
+            } else {
+                ProgressDrawTarget::hidden()
+            },
+        );
+        if let Ok(style) = ProgressStyle::with_template("eigenpairs [{bar:30}] {pos}/{len}  {msg}")
+        {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        PairsBar { bar }
+    }
+
+    /// Shows one block step's numbers; always lets the solver go on.
+    pub fn update(&self, p: SpectrumProgress) -> bool {
+        self.bar.set_position(p.converged as u64);
+        self.bar.set_message(format!(
+            "{} steps, {} restarts, {} solves",
+            p.steps, p.restarts, p.solves
         ));
         true
     }

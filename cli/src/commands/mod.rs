@@ -5,6 +5,7 @@ mod demo;
 mod edit;
 mod info;
 mod laplacian;
+mod spectrum;
 
 use crate::cli::{Cli, Command};
 use crate::error::CliResult;
@@ -17,6 +18,7 @@ pub fn run(cli: Cli) -> CliResult<()> {
         Command::Laplacian(args) => laplacian::run(&args),
         Command::Info(args) => info::run(&args),
         Command::CompareWeights(args) => compare_weights::run(&args),
+        Command::Spectrum(args) => spectrum::run(&args),
     }
 }
 
