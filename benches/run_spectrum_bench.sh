@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Spectrum benchmark: `meshseq spectrum` vs SciPy eigsh (ARPACK + SuperLU,
+# Debian python3-scipy) for the k smallest pairs of -W phi = lambda M phi,
+# beta = 1, on the shared sequences; both end to end from W and M (the
+# factorisation included), residuals measured the same way.
+#
+#   benches/run_spectrum_bench.sh K sequence ...
+#
+# Prints the machine load before and after each run. Needs a release build
+# of the CLI (cargo build --release -p meshseq-cli).
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(dirname "$here")"
+data="${MESHSEQ_DATA_DIR:-$root/../shared/data}"
+bin="${CARGO_TARGET_DIR:-$root/target}/release/meshseq"
+py=/usr/bin/python3
+k="$1"
+shift
+work="$(mktemp -d "${TMPDIR:-/tmp}/meshseq-spectrum-bench.XXXXXX")"
+trap 'rm -rf "$work"' EXIT
+echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p')"
+for name in "$@"; do
+  echo "== $name, k = $k"
+  "$bin" laplacian "$data/$name" --beta 1 --out "$work/$name.mtx" > /dev/null
+  echo "load before meshseq: $(uptime)"
+  "$bin" spectrum "$data/$name" --k "$k" --beta 1 --out "$work/$name-spectrum"
+  echo "load after meshseq:  $(uptime)"
+  sigma="$($py -c "import json,sys; print(repr(json.load(open(sys.argv[1]))['sigma']))" "$work/$name-spectrum/report.json")"
+  $py - "$work/$name-spectrum/report.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+s = r["seconds"]
+print(f"meshseq: n = {r['unknowns']}, spectrum {s['spectrum_total']:.2f} s (factor {s['factor']:.2f}, "
+      f"solve {s['solve']:.2f}, basis {s['basis']:.2f}, final {s['final']:.2f}); "
+      f"{r['steps']} steps, {r['restarts']} restarts, {r['solves']} solves; "
+      f"max residual {r['max_residual']:.2e}, orthonormality {r['orthonormality_error']:.2e}")
+PY
+  echo "load before scipy: $(uptime)"
+  $py "$here/spectrum_scipy.py" "$work/$name.mtx" "$work/$name.mass.mtx" "$k" "$sigma" > "$work/$name-scipy.json"
+  echo "load after scipy:  $(uptime)"
+  $py - "$work/$name-spectrum/report.json" "$work/$name-scipy.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1])); s = json.load(open(sys.argv[2]))
+ours, theirs = r["seconds"]["spectrum_total"], s["median_seconds"]
+dev = max(abs(a - b) / max(abs(b), 1e-300) for a, b in zip(r["eigenvalues"][1:], s["eigenvalues"][1:]))
+print(f"scipy {s['scipy']}: {theirs:.2f} s; max residual {s['max_residual']:.2e}, "
+      f"orthonormality {s['orthonormality_error']:.2e}")
+print(f"ratio meshseq / scipy = {ours / theirs:.3f}; eigenvalues (past the kernel) agree to {dev:.1e} relative")
+PY
+done
