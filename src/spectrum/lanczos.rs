@@ -7,11 +7,11 @@
 //! (formed explicitly, symmetrised), `P R` the M-orthonormalised last block
 //! of `Z` with the span of the locked vectors and of `V` removed, `E` the
 //! last `b` columns of the identity. A Ritz pair `(theta, y = V s)` then has
-//! `||T y - theta y||_M = ||R s_last||`, and since `(-W - lambda M) y =
-//! -A (T y - theta y) / theta` for `lambda = sigma + 1 / theta`,
-//! `||(-W - lambda M) y||_{M^-1} <= (lambda_bound - sigma) ||R s_last|| / theta`:
-//! a rigorous bound on the residual of the convergence test, free to
-//! evaluate. At a restart the best Ritz vectors are kept (`V <- V S`,
+//! `T y - theta y = P R s_last`, and since `(-W - lambda M) y =
+//! -A (T y - theta y) / theta` for `lambda = sigma + 1 / theta`, its true
+//! residual is `||A P R s_last||_{M^-1} / theta`: one product of `W` with the
+//! block `P` and a `b x b` Gram matrix give the residual of every Ritz pair
+//! without forming it. At a restart the best Ritz vectors are kept (`V <- V S`,
 //! `Z <- Z S`, exact since `T` is linear) and the next block is the `P`
 //! already computed, which keeps the relation.
 
@@ -204,6 +204,7 @@ pub(super) fn run(
             seconds: 0.0,
         };
         let mut noise = Noise(0x2545_F491_4F6C_DD1D);
+        let inv_mass: Vec<f64> = mass.iter().map(|m| 1.0 / m).collect();
         let mut basis_seconds = 0.0;
 
         // Room for the wanted pairs, a kept margin and two blocks.
@@ -230,21 +231,28 @@ pub(super) fn run(
                 noise.column(n)
             });
             let (theta, s) = ritz(&h, m);
-            // Residual bound of each Ritz pair.
+            // The true residual of each Ritz pair, from the Lanczos relation:
+            // (-W - lambda M) y = -A P (R s_last) / theta, so with G = (A P)^T
+            // M^-1 (A P) its M^-1-norm is sqrt(c^T G c) / theta, c = R s_last.
+            let mut ap = vec![0.0; n * b];
+            w.mul_dense(&p, &mut ap, b)?;
+            for (col, pc) in ap.chunks_exact_mut(n).zip(p.chunks_exact(n)) {
+                for ((a, &x), &mu) in col.iter_mut().zip(pc).zip(mass) {
+                    *a = -*a - sigma * mu * x;
+                }
+            }
+            let g = gram(&inv_mass, &ap, b, &ap, b);
             let converged: Vec<bool> = (0..m)
                 .map(|i| {
                     let si = &s[i * m + m - b..(i + 1) * m];
-                    let beta = (0..b)
-                        .map(|row| {
-                            (0..b)
-                                .map(|col| r[col * b + row] * si[col])
-                                .sum::<f64>()
-                                .powi(2)
-                        })
-                        .sum::<f64>()
-                        .sqrt();
+                    let c: Vec<f64> = (0..b)
+                        .map(|row| (0..b).map(|col| r[col * b + row] * si[col]).sum::<f64>())
+                        .collect();
+                    let cgc: f64 = (0..b)
+                        .map(|j| c[j] * (0..b).map(|q| g[j * b + q] * c[q]).sum::<f64>())
+                        .sum();
                     theta[i] > 0.0
-                        && (bound - sigma) * beta / theta[i]
+                        && cgc.max(0.0).sqrt() / theta[i]
                             <= opts.tolerance * bound.max(f64::MIN_POSITIVE)
                 })
                 .collect();

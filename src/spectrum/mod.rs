@@ -31,9 +31,9 @@
 //! where `||r||_{M^-1} = sqrt(sum_u r_u^2 / m_u)` (the residual of
 //! `M^-1 (-W) phi = lambda phi` in the mass norm) and
 //! `lambda_bound = max_u sum_v |W_uv| / m_u` is the Gershgorin bound on the
-//! largest eigenvalue `lambda_max`. During the iteration a cheap upper bound
-//! of this residual (from the Lanczos relation) decides when to stop; the
-//! true residuals are computed at the end and reported
+//! largest eigenvalue `lambda_max`. During the iteration the Lanczos
+//! relation gives this residual for every Ritz pair without forming it; the
+//! true residuals are computed again from the returned pairs and reported
 //! ([`SpectrumReport::residuals`]). The returned pairs come from a final
 //! Rayleigh–Ritz step with `-W` itself on the converged vectors.
 
@@ -146,8 +146,9 @@ pub struct SpectrumProgress {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SpectrumReport {
     /// Whether all `k` pairs met the tolerance on their true residual
-    /// (the iteration stops on a rigorous bound of it, so this is false only
-    /// when rounding in the final Rayleigh–Ritz step exceeds the bound).
+    /// recomputed from the returned pairs (the iteration stops on the same
+    /// residual taken from the Lanczos relation, so this is false only when
+    /// rounding separates the two).
     pub converged: bool,
     /// Block Lanczos steps.
     pub steps: usize,
