@@ -548,6 +548,36 @@ fn bad_options_are_rejected_precisely() {
     }
 }
 
+/// Residuals and M-orthonormality on the first three frames of a shared
+/// sequence (8.7k unknowns), checked here from the returned pairs.
+#[test]
+fn a_shared_sequence_prefix_meets_the_tolerance() {
+    let Some(seq) = common::load_frames("elastic-cow", 3) else {
+        return;
+    };
+    let lap = Laplacian::new(seq, &LaplacianOptions::default()).unwrap();
+    let s = spectrum(&lap, 20);
+    let (n, k) = (lap.n(), s.k());
+    let m = lap.mass();
+    let mut wphi = vec![0.0; n * k];
+    lap.stiffness()
+        .mul_dense(s.eigenvectors(), &mut wphi, k)
+        .unwrap();
+    let bound = s.report().lambda_bound;
+    for i in 0..k {
+        let (phi, wp) = (s.eigenvector(i), &wphi[i * n..(i + 1) * n]);
+        let r: f64 = (0..n)
+            .map(|u| (-wp[u] - s.eigenvalues()[i] * m[u] * phi[u]).powi(2) / m[u])
+            .sum::<f64>()
+            .sqrt();
+        assert!(r <= 1e-10 * bound, "pair {i}: residual {:e}", r / bound);
+    }
+    let g = m_gram(m, s.eigenvectors(), s.eigenvectors());
+    let err = (g - DMatrix::identity(k, k)).amax();
+    assert!(err <= 1e-10, "|Phi^T M Phi - I| = {err:e}");
+    assert!(s.eigenvalues().windows(2).all(|w| w[0] <= w[1]));
+}
+
 /// Residuals and M-orthonormality for k = 50 on every shared sequence
 /// (minutes: `cargo test --release --test spectrum -- --ignored`).
 #[test]
