@@ -2,11 +2,13 @@
 //! `<x, y>_M = x^T M y` (`M` diagonal): Gram matrices, block products and
 //! rank-revealing M-orthonormalisation.
 //!
-//! Blocks are column-major `n x c` slices. Every sum runs over fixed row
-//! chunks ([`CHUNK`] rows, independent of the thread count) whose partial
-//! results are added in chunk order, so results do not depend on the number
-//! of threads.
+//! Blocks are column-major `n x c` slices. Every product runs over fixed row
+//! chunks ([`CHUNK`] rows, independent of the thread count) with faer's
+//! sequential dense kernels, and the partial sums of a reduction are added in
+//! chunk order, so results do not depend on the number of threads.
 
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
 use rayon::prelude::*;
 
 /// Rows per chunk of the parallel reductions.
@@ -21,28 +23,29 @@ pub(crate) fn gram(mass: &[f64], a: &[f64], ca: usize, b: &[f64], cb: usize) -> 
     let partials: Vec<Vec<f64>> = (0..n.div_ceil(CHUNK))
         .into_par_iter()
         .map(|c| {
-            let rows = c * CHUNK..n.min((c + 1) * CHUNK);
-            let len = rows.len();
-            let mut g = vec![0.0; ca * cb];
-            // M B on this chunk, each column of A read once.
+            let r0 = c * CHUNK;
+            let len = CHUNK.min(n - r0);
             let mut mb = vec![0.0; len * cb];
             for j in 0..cb {
-                let bj = &b[j * n..(j + 1) * n][rows.clone()];
+                let bj = &b[j * n + r0..j * n + r0 + len];
                 for ((t, &m), &x) in mb[j * len..(j + 1) * len]
                     .iter_mut()
-                    .zip(&mass[rows.clone()])
+                    .zip(&mass[r0..r0 + len])
                     .zip(bj)
                 {
                     *t = m * x;
                 }
             }
-            for i in 0..ca {
-                let ai = &a[i * n..(i + 1) * n][rows.clone()];
-                for j in 0..cb {
-                    let mbj = &mb[j * len..(j + 1) * len];
-                    g[j * ca + i] = ai.iter().zip(mbj).map(|(x, y)| x * y).sum::<f64>();
-                }
-            }
+            let mut g = vec![0.0; ca * cb];
+            let a_c = MatRef::from_column_major_slice_with_stride(&a[r0..], len, ca, n);
+            matmul(
+                MatMut::from_column_major_slice_mut(&mut g, ca, cb),
+                Accum::Replace,
+                a_c.transpose(),
+                MatRef::from_column_major_slice(&mb, len, cb),
+                1.0,
+                Par::Seq,
+            );
             g
         })
         .collect();
@@ -72,32 +75,22 @@ pub(crate) fn times_add(
     scale: f64,
     y: &mut [f64],
 ) {
-    if n == 0 || cs == 0 {
+    if n == 0 || cs == 0 || ca == 0 {
         return;
     }
-    // Row chunks of every output column, processed together.
-    let mut chunks: Vec<Vec<&mut [f64]>> = (0..n.div_ceil(CHUNK)).map(|_| Vec::new()).collect();
-    for col in y.chunks_exact_mut(n) {
-        for (c, part) in col.chunks_mut(CHUNK).enumerate() {
-            chunks[c].push(part);
-        }
+    let s_mat = MatRef::from_column_major_slice(s, ca, cs);
+    let mut parts = Vec::with_capacity(n.div_ceil(CHUNK));
+    let mut rest = MatMut::from_column_major_slice_mut(y, n, cs);
+    while rest.nrows() > CHUNK {
+        let (top, bottom) = rest.split_at_row_mut(CHUNK);
+        parts.push(top);
+        rest = bottom;
     }
-    chunks.par_iter_mut().enumerate().for_each(|(c, cols)| {
+    parts.push(rest);
+    parts.into_par_iter().enumerate().for_each(|(c, part)| {
         let r0 = c * CHUNK;
-        let len = cols.first().map_or(0, |o| o.len());
-        // Each column of A read once for all output columns.
-        for i in 0..ca {
-            let ai = &a[i * n + r0..i * n + r0 + len];
-            for (j, out) in cols.iter_mut().enumerate() {
-                let w = scale * s[j * ca + i];
-                if w == 0.0 {
-                    continue;
-                }
-                for (o, &x) in out.iter_mut().zip(ai) {
-                    *o += w * x;
-                }
-            }
-        }
+        let a_c = MatRef::from_column_major_slice_with_stride(&a[r0..], part.nrows(), ca, n);
+        matmul(part, Accum::Add, a_c, s_mat, scale, Par::Seq);
     });
 }
 

@@ -11,9 +11,9 @@
 //! -A (T y - theta y) / theta` for `lambda = sigma + 1 / theta`, its true
 //! residual is `||A P R s_last||_{M^-1} / theta`: one product of `W` with the
 //! block `P` and a `b x b` Gram matrix give the residual of every Ritz pair
-//! without forming it. At a restart the best Ritz vectors are kept (`V <- V S`,
-//! `Z <- Z S`, exact since `T` is linear) and the next block is the `P`
-//! already computed, which keeps the relation.
+//! without forming it. At a restart the best Ritz vectors are kept
+//! (`V <- V S`, `H <- Theta`) and the next block is the `P` already
+//! computed, which keeps the relation; only the last block of `Z` is stored.
 
 use std::time::Instant;
 
@@ -218,6 +218,7 @@ pub(super) fn run(
         }
         orthonormalise(mass, &[(&x, nl)], &mut v, b, DROP, &mut |_| noise.column(n));
         basis_seconds += t.elapsed().as_secs_f64();
+        // Only the last block of Z = T V is ever needed (for the next block).
         let mut z = op.apply(&v, b)?;
         let mut m = b;
         let mut h = gram(mass, &v, m, &z, m);
@@ -226,7 +227,7 @@ pub(super) fn run(
         loop {
             let t = Instant::now();
             // The next block: the last block of Z, M-orthonormal to X and V.
-            let mut p = z[(m - b) * n..m * n].to_vec();
+            let mut p = z.clone();
             let r = orthonormalise(mass, &[(&x, nl), (&v, m)], &mut p, b, DROP, &mut |_| {
                 noise.column(n)
             });
@@ -317,7 +318,6 @@ pub(super) fn run(
                 let keep: Vec<usize> = (0..m).filter(|i| !lock.contains(i)).take(keep_n).collect();
                 let sk = select(&s, m, &keep);
                 v = times(n, &v, m, &sk, keep.len());
-                z = times(n, &z, m, &sk, keep.len());
                 m = keep.len();
                 h = vec![0.0; m * m];
                 for (j, &i) in keep.iter().enumerate() {
@@ -329,9 +329,9 @@ pub(super) fn run(
             let zp = op.apply(&p, b)?;
             let t = Instant::now();
             v.extend_from_slice(&p);
-            z.extend_from_slice(&zp);
+            z = zp;
             let m_new = m + b;
-            let col = gram(mass, &v, m_new, &zp, b);
+            let col = gram(mass, &v, m_new, &z, b);
             let mut h_new = vec![0.0; m_new * m_new];
             for j in 0..m {
                 h_new[j * m_new..j * m_new + m].copy_from_slice(&h[j * m..(j + 1) * m]);
