@@ -33,6 +33,30 @@ pub enum Command {
     /// The smallest eigenpairs of the space-time operator (-W phi = lambda M phi):
     /// eigenvalues, eigenvectors, a picture of the harmonics and a report.
     Spectrum(SpectrumArgs),
+    /// Low-pass an OBJ sequence's positions with the space-time harmonics:
+    /// keep the components on the eigenpairs below a cut-off.
+    Filter(FilterArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct FilterArgs {
+    /// Folder of OBJ frames.
+    pub seq_dir: PathBuf,
+    /// Number of eigenpairs computed (>= 1).
+    #[arg(long, value_name = "K")]
+    pub k: usize,
+    /// Keep the pairs with eigenvalue <= LAMBDA (default: all K).
+    #[arg(long, value_name = "LAMBDA")]
+    pub cutoff: Option<f64>,
+    /// Time scale of the space-time metric, > 0.
+    #[arg(long, value_name = "B", default_value_t = 1.0, value_parser = parse_beta, allow_negative_numbers = true)]
+    pub beta: f64,
+    /// Output folder (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// View direction of the contact sheet (looking along -AXIS).
+    #[arg(long, value_enum, default_value_t = ViewAxis::Z)]
+    pub view: ViewAxis,
 }
 
 #[derive(Debug, clap::Args)]

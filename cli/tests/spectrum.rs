@@ -117,3 +117,61 @@ fn spectrum_names_bad_options() {
         assert!(!out.exists(), "nothing is written on failure");
     }
 }
+
+#[test]
+fn filter_writes_the_low_passed_positions() {
+    let tmp = tempfile::tempdir().unwrap();
+    let seq_dir = tmp.path().join("bar");
+    small_bar(&seq_dir);
+    let out = tmp.path().join("out");
+    let stdout = meshseq_ok(&[
+        "filter",
+        arg(&seq_dir),
+        "--k",
+        "10",
+        "--cutoff",
+        "5",
+        "--out",
+        arg(&out),
+    ]);
+    assert!(stdout.contains("kept"), "{stdout}");
+    let read =
+        Arc::new(meshseq::io::read_obj_sequence(&seq_dir, None, Default::default()).unwrap());
+    let lap = Laplacian::new(read.clone(), &LaplacianOptions::default()).unwrap();
+    let s = Spectrum::new(
+        &lap,
+        &SpectrumOptions {
+            k: 10,
+            ..Default::default()
+        },
+        None,
+    )
+    .unwrap();
+    let n = lap.n();
+    let mut x = vec![0.0; 3 * n];
+    for (u, p) in read.positions().iter().enumerate() {
+        for c in 0..3 {
+            x[c * n + u] = p[c];
+        }
+    }
+    let gain: Vec<f64> = s
+        .eigenvalues()
+        .iter()
+        .map(|&l| f64::from(u8::from(l <= 5.0)))
+        .collect();
+    assert!(
+        gain.contains(&0.0) && gain.contains(&1.0),
+        "{:?}",
+        s.eigenvalues()
+    );
+    let y = s.filter(&x, 3, &gain).unwrap();
+    let filtered = meshseq::io::read_obj_sequence(&out, None, Default::default()).unwrap();
+    for (u, p) in filtered.positions().iter().enumerate() {
+        for c in 0..3 {
+            assert_eq!(p[c], y[c * n + u], "unknown {u} coordinate {c}");
+        }
+    }
+    for f in ["filtered.glb", "contact-sheet.png", "report.json"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+}

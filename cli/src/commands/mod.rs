@@ -3,6 +3,7 @@
 mod compare_weights;
 mod demo;
 mod edit;
+mod filter;
 mod info;
 mod laplacian;
 mod spectrum;
@@ -19,6 +20,7 @@ pub fn run(cli: Cli) -> CliResult<()> {
         Command::Info(args) => info::run(&args),
         Command::CompareWeights(args) => compare_weights::run(&args),
         Command::Spectrum(args) => spectrum::run(&args),
+        Command::Filter(args) => filter::run(&args),
     }
 }
 
