@@ -3,8 +3,10 @@
 mod compare_weights;
 mod demo;
 mod edit;
+mod filter;
 mod info;
 mod laplacian;
+mod spectrum;
 
 use crate::cli::{Cli, Command};
 use crate::error::CliResult;
@@ -17,6 +19,8 @@ pub fn run(cli: Cli) -> CliResult<()> {
         Command::Laplacian(args) => laplacian::run(&args),
         Command::Info(args) => info::run(&args),
         Command::CompareWeights(args) => compare_weights::run(&args),
+        Command::Spectrum(args) => spectrum::run(&args),
+        Command::Filter(args) => filter::run(&args),
     }
 }
 
