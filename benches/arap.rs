@@ -158,6 +158,7 @@ fn session(lap: &Laplacian, k0: usize, len: usize, iterations: usize, whole: boo
     let options = ArapOptions {
         beta: lap.options().beta,
         tolerance: Some(0.0),
+        objective_tolerance: Some(0.0),
         max_iterations: iterations,
         ..ArapOptions::default()
     };

@@ -49,6 +49,22 @@
 #define MESHSEQ_TIME_FIXED 1
 
 /**
+ * meshseq_arap_stats.stopped_by: the iteration limit ended the run (not converged).
+ */
+#define MESHSEQ_STOP_ITERATION_LIMIT 0
+
+/**
+ * meshseq_arap_stats.stopped_by: no coordinate changed by more than the tolerance.
+ */
+#define MESHSEQ_STOP_COORDINATES 1
+
+/**
+ * meshseq_arap_stats.stopped_by: the relative decrease of the penalised objective fell below
+ * the objective tolerance.
+ */
+#define MESHSEQ_STOP_OBJECTIVE 2
+
+/**
  * METIS nested dissection of the system's graph (default).
  */
 #define MESHSEQ_ORDERING_METIS 0
@@ -235,6 +251,24 @@ typedef struct meshseq_arap_options {
      * used by MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME only.
      */
     uint32_t gaussian_radius;
+    /**
+     * Also stop when the penalised objective decreased over an iteration by less than this
+     * fraction of its value (dimensionless): 0 (default): 1e-5; > 0 and finite: that value; < 0:
+     * this rule off (only `tolerance` stops).
+     */
+    double objective_tolerance;
+    /**
+     * 1 (default): each deform starts from where the previous one on the same system (ROI,
+     * window, key-frame set, anchors; per key frame, the same handle vertices) ended; 0: every
+     * deform starts from the rest positions with all rotations the identity.
+     */
+    uint32_t warm_start;
+    /**
+     * Dimensionless beta: 0 (default) uses `beta`; a finite value r > 0 sets
+     * beta = r * (mean edge length / mean frame interval)^2 of the rest sequence (`beta` is then
+     * ignored; needs K >= 2; the value used is in meshseq_arap_stats.beta).
+     */
+    double beta_relative;
 } meshseq_arap_options;
 
 /**
@@ -307,7 +341,7 @@ typedef struct meshseq_arap_stats {
      */
     size_t iterations;
     /**
-     * 1 when the tolerance (not the iteration limit) stopped it, else 0.
+     * 1 when a stopping rule (not the iteration limit) stopped it, else 0.
      */
     uint32_t converged;
     /**
@@ -348,6 +382,19 @@ typedef struct meshseq_arap_stats {
      * Wall-clock seconds in static key-frame edits (0 for static edits).
      */
     double key_frame_seconds;
+    /**
+     * Which rule ended the (space-time) iteration: MESHSEQ_STOP_ITERATION_LIMIT,
+     * MESHSEQ_STOP_COORDINATES or MESHSEQ_STOP_OBJECTIVE.
+     */
+    uint32_t stopped_by;
+    /**
+     * Local/global iterations of the static key-frame edits, summed (0 for static edits).
+     */
+    size_t key_frame_iterations;
+    /**
+     * The beta used, resolved from beta_relative when that was set (0 for static edits).
+     */
+    double beta;
 } meshseq_arap_stats;
 
 /**
@@ -475,6 +522,12 @@ typedef struct meshseq_laplacian_options {
      * effective radius is min(r, K-1)); used by MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME only.
      */
     uint32_t gaussian_radius;
+    /**
+     * Dimensionless beta: 0 (default) uses `beta`; a finite value r > 0 sets
+     * beta = r * (mean edge length / mean frame interval)^2 of the sequence (`beta` is then
+     * ignored; needs K >= 2), so the same r does the same in any length or time unit.
+     */
+    double beta_relative;
 } meshseq_laplacian_options;
 
 /**
@@ -871,6 +924,27 @@ meshseq_status meshseq_arap_add_key_frame_handles_ex(struct meshseq_arap *sessio
                                                      const double *targets,
                                                      size_t n_handles,
                                                      const struct meshseq_key_frame_options *opts);
+
+/**
+ * Moves the targets of the handles of an existing handle key frame (same vertices, in the order
+ * they were given) without rebuilding its static system: the next meshseq_arap_deform() reuses
+ * that key frame's factorisation and, with `warm_start`, starts from the previous result. The
+ * fast path of an interactive drag.
+ *
+ * @param session   The session (changed: the key frame's targets; one thread at a time, not from
+ *                  its own progress callback). Must not be NULL.
+ * @param frame     The frame of a key frame given by handles.
+ * @param targets   #n_handles*3 finite doubles `[handle][xyz]`, the new targets in the order of
+ *                  the key frame's handle vertices, copied. Must not be NULL.
+ * @param n_handles Number of handles; must equal that key frame's.
+ * @return MESHSEQ_OK; MESHSEQ_ERR_INVALID_ARGUMENT (frame has no handle key frame, the count
+ *         differs, or a target is not finite; named; nothing changed); MESHSEQ_ERR_NULL_ARGUMENT;
+ *         MESHSEQ_ERR_SIZE_OVERFLOW (n_handles); MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+ */
+meshseq_status meshseq_arap_set_key_frame_targets(struct meshseq_arap *session,
+                                                  size_t frame,
+                                                  const double *targets,
+                                                  size_t n_handles);
 
 /**
  * Adds (or replaces) the key frame `frame` given as the whole edited frame

@@ -461,6 +461,14 @@ public:
         check(meshseq_arap_add_key_frame_handles_ex(get(), frame, vertices.data, targets.data,
                                                     vertices.size, &key_options));
     }
+    /// Moves the targets of key frame `frame`'s handles (same vertices, in their order):
+    /// #n_handles*3 doubles. Reuses that key frame's factorisation at the next deform.
+    void set_key_frame_targets(std::size_t frame, View<double> targets) {
+        if (targets.size % 3 != 0)
+            throw std::invalid_argument("targets has " + std::to_string(targets.size) +
+                                        " elements, not a multiple of 3");
+        check(meshseq_arap_set_key_frame_targets(get(), frame, targets.data, targets.size / 3));
+    }
     /// Key frame `frame` as a whole edited frame, #V*3 doubles.
     void add_key_frame_positions(std::size_t frame, View<double> positions) {
         detail::require_size("positions", positions.size, 3 * n_vertices_);

@@ -108,8 +108,8 @@ mod weighting;
 
 pub use arap::{
     ArapOptions, ArapSession, ArapStats, ArapWeights, DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS,
-    DEFAULT_RELATIVE_TOLERANCE, DEFAULT_SR_ALPHA, FrameEditOptions, FrameEditor, KeyFrame,
-    KeyFrameMethod, Progress, TimeMode,
+    DEFAULT_OBJECTIVE_TOLERANCE, DEFAULT_RELATIVE_TOLERANCE, DEFAULT_SR_ALPHA, FrameEditOptions,
+    FrameEditor, KeyFrame, KeyFrameMethod, Progress, StopReason, TimeMode,
 };
 pub use connectivity::{Connectivity, NO_TRIANGLE};
 pub use duals::{DualMeasures, QuadratureStats, SpatialDual};

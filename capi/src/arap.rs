@@ -12,13 +12,21 @@ use crate::status::*;
 use meshseq::geometry::Vec3;
 use meshseq::{
     ArapOptions, ArapSession, ArapStats, DEFAULT_MAX_ITERATIONS, KeyFrame, KeyFrameMethod,
-    Progress, TimeMode,
+    Progress, StopReason, TimeMode,
 };
 
 /// The time coordinate is solved with the others, then discarded (default, the paper's).
 pub const MESHSEQ_TIME_FREE: u32 = 0;
 /// The time coordinate is held at its rest value; three columns are solved.
 pub const MESHSEQ_TIME_FIXED: u32 = 1;
+
+/// meshseq_arap_stats.stopped_by: the iteration limit ended the run (not converged).
+pub const MESHSEQ_STOP_ITERATION_LIMIT: u32 = 0;
+/// meshseq_arap_stats.stopped_by: no coordinate changed by more than the tolerance.
+pub const MESHSEQ_STOP_COORDINATES: u32 = 1;
+/// meshseq_arap_stats.stopped_by: the relative decrease of the penalised objective fell below
+/// the objective tolerance.
+pub const MESHSEQ_STOP_OBJECTIVE: u32 = 2;
 
 /// Options of an editing session. Initialise with meshseq_arap_options_default(). Calls copy
 /// it (the caller keeps ownership); an enum or 0/1 field outside its values is
@@ -57,6 +65,18 @@ pub struct meshseq_arap_options {
     /// Temporal band radius r >= 1 in frames (default 2; the effective radius is min(r, K-1));
     /// used by MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME only.
     pub gaussian_radius: u32,
+    /// Also stop when the penalised objective decreased over an iteration by less than this
+    /// fraction of its value (dimensionless): 0 (default): 1e-5; > 0 and finite: that value; < 0:
+    /// this rule off (only `tolerance` stops).
+    pub objective_tolerance: f64,
+    /// 1 (default): each deform starts from where the previous one on the same system (ROI,
+    /// window, key-frame set, anchors; per key frame, the same handle vertices) ended; 0: every
+    /// deform starts from the rest positions with all rotations the identity.
+    pub warm_start: u32,
+    /// Dimensionless beta: 0 (default) uses `beta`; a finite value r > 0 sets
+    /// beta = r * (mean edge length / mean frame interval)^2 of the rest sequence (`beta` is then
+    /// ignored; needs K >= 2; the value used is in meshseq_arap_stats.beta).
+    pub beta_relative: f64,
 }
 
 crate::versioned::versioned!(meshseq_arap_options {
@@ -70,7 +90,10 @@ crate::versioned::versioned!(meshseq_arap_options {
     time_mode,
     weighting,
     gaussian_sigma,
-    gaussian_radius
+    gaussian_radius,
+    objective_tolerance,
+    warm_start,
+    beta_relative
 });
 
 impl Default for meshseq_arap_options {
@@ -87,6 +110,9 @@ impl Default for meshseq_arap_options {
             weighting: MESHSEQ_WEIGHTING_DEC,
             gaussian_sigma: meshseq::DEFAULT_GAUSSIAN_SIGMA,
             gaussian_radius: meshseq::DEFAULT_GAUSSIAN_RADIUS as u32,
+            objective_tolerance: 0.0,
+            warm_start: 1,
+            beta_relative: 0.0,
         }
     }
 }
@@ -126,6 +152,7 @@ impl meshseq_arap_options {
         };
         Ok(ArapOptions {
             beta: self.beta,
+            beta_relative: crate::laplacian::relative_beta(self.beta_relative)?,
             kappa: positive_or_default("kappa", self.kappa)?,
             tolerance: positive_or_default("tolerance", self.tolerance)?,
             max_iterations: self.max_iterations as usize,
@@ -133,6 +160,11 @@ impl meshseq_arap_options {
             anchor_window_ends: flag("anchor_window_ends", self.anchor_window_ends)?,
             time,
             weighting: weighting(self.weighting, self.gaussian_sigma, self.gaussian_radius)?,
+            objective_tolerance: match self.objective_tolerance {
+                t if t < 0.0 && t.is_finite() => Some(0.0),
+                t => positive_or_default("objective_tolerance", t)?,
+            },
+            warm_start: flag("warm_start", self.warm_start)?,
         })
     }
 }
@@ -171,7 +203,7 @@ pub struct meshseq_arap_stats {
     pub struct_size: usize,
     /// Iterations after the initial guess.
     pub iterations: usize,
-    /// 1 when the tolerance (not the iteration limit) stopped it, else 0.
+    /// 1 when a stopping rule (not the iteration limit) stopped it, else 0.
     pub converged: u32,
     /// Final ARAP energy E.
     pub energy: f64,
@@ -193,6 +225,13 @@ pub struct meshseq_arap_stats {
     pub global_seconds: f64,
     /// Wall-clock seconds in static key-frame edits (0 for static edits).
     pub key_frame_seconds: f64,
+    /// Which rule ended the (space-time) iteration: MESHSEQ_STOP_ITERATION_LIMIT,
+    /// MESHSEQ_STOP_COORDINATES or MESHSEQ_STOP_OBJECTIVE.
+    pub stopped_by: u32,
+    /// Local/global iterations of the static key-frame edits, summed (0 for static edits).
+    pub key_frame_iterations: usize,
+    /// The beta used, resolved from beta_relative when that was set (0 for static edits).
+    pub beta: f64,
 }
 
 crate::versioned::versioned!(meshseq_arap_stats {
@@ -207,7 +246,10 @@ crate::versioned::versioned!(meshseq_arap_stats {
     factor_seconds,
     local_seconds,
     global_seconds,
-    key_frame_seconds
+    key_frame_seconds,
+    stopped_by,
+    key_frame_iterations,
+    beta
 });
 
 /// The caller's opaque callback argument, carried to the worker thread that
@@ -496,6 +538,38 @@ fn handles_key_frame(
     })?)
 }
 
+/// Moves the targets of the handles of an existing handle key frame (same vertices, in the order
+/// they were given) without rebuilding its static system: the next meshseq_arap_deform() reuses
+/// that key frame's factorisation and, with `warm_start`, starts from the previous result. The
+/// fast path of an interactive drag.
+///
+/// @param session   The session (changed: the key frame's targets; one thread at a time, not from
+///                  its own progress callback). Must not be NULL.
+/// @param frame     The frame of a key frame given by handles.
+/// @param targets   #n_handles*3 finite doubles `[handle][xyz]`, the new targets in the order of
+///                  the key frame's handle vertices, copied. Must not be NULL.
+/// @param n_handles Number of handles; must equal that key frame's.
+/// @return MESHSEQ_OK; MESHSEQ_ERR_INVALID_ARGUMENT (frame has no handle key frame, the count
+///         differs, or a target is not finite; named; nothing changed); MESHSEQ_ERR_NULL_ARGUMENT;
+///         MESHSEQ_ERR_SIZE_OVERFLOW (n_handles); MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_set_key_frame_targets(
+    session: *mut meshseq_arap,
+    frame: usize,
+    targets: *const f64,
+    n_handles: usize,
+) -> meshseq_status {
+    call_on_mut("meshseq_arap_set_key_frame_targets", session, |s| {
+        let t = raw::slice(
+            targets,
+            checked_mul(n_handles, 3, "3*n_handles")?,
+            "targets",
+        )?;
+        let targets: Vec<Vec3> = t.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        Ok(s.session.set_key_frame_targets(frame, &targets)?)
+    })
+}
+
 fn whole_frame<T: Copy + Into<f64>>(
     s: &mut ArapState,
     frame: usize,
@@ -594,6 +668,13 @@ fn stats_out(st: &ArapStats, struct_size: usize) -> meshseq_arap_stats {
         local_seconds: st.local_seconds,
         global_seconds: st.global_seconds,
         key_frame_seconds: st.key_frame_seconds,
+        stopped_by: match st.stopped_by {
+            StopReason::IterationLimit => MESHSEQ_STOP_ITERATION_LIMIT,
+            StopReason::Coordinates => MESHSEQ_STOP_COORDINATES,
+            StopReason::Objective => MESHSEQ_STOP_OBJECTIVE,
+        },
+        key_frame_iterations: st.key_frame_iterations,
+        beta: st.beta,
     }
 }
 
@@ -886,6 +967,7 @@ fn static_deform(
         max_iterations: o.max_iterations,
         anchor_roi_boundary: o.anchor_roi_boundary,
         method,
+        objective_tolerance: o.objective_tolerance,
     };
     let (result, st) = crate::threads::install(|| {
         let editor =

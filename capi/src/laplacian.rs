@@ -80,6 +80,10 @@ pub struct meshseq_laplacian_options {
     /// Temporal band radius r >= 1 in frames (default 2; offsets d >= K do not exist, so the
     /// effective radius is min(r, K-1)); used by MESHSEQ_WEIGHTING_UNIFORM_GAUSSIAN_TIME only.
     pub gaussian_radius: u32,
+    /// Dimensionless beta: 0 (default) uses `beta`; a finite value r > 0 sets
+    /// beta = r * (mean edge length / mean frame interval)^2 of the sequence (`beta` is then
+    /// ignored; needs K >= 2), so the same r does the same in any length or time unit.
+    pub beta_relative: f64,
 }
 
 crate::versioned::versioned!(meshseq_laplacian_options {
@@ -92,7 +96,8 @@ crate::versioned::versioned!(meshseq_laplacian_options {
     degenerate_policy,
     weighting,
     gaussian_sigma,
-    gaussian_radius
+    gaussian_radius,
+    beta_relative
 });
 
 impl Default for meshseq_laplacian_options {
@@ -108,6 +113,7 @@ impl Default for meshseq_laplacian_options {
             weighting: MESHSEQ_WEIGHTING_DEC,
             gaussian_sigma: DEFAULT_GAUSSIAN_SIGMA,
             gaussian_radius: DEFAULT_GAUSSIAN_RADIUS as u32,
+            beta_relative: 0.0,
         }
     }
 }
@@ -135,6 +141,7 @@ impl meshseq_laplacian_options {
         };
         let opts = LaplacianOptions {
             beta: self.beta,
+            beta_relative: relative_beta(self.beta_relative)?,
             spatial_dual,
             quadrature,
             degenerate,
@@ -142,6 +149,19 @@ impl meshseq_laplacian_options {
         };
         opts.validate()?;
         Ok(opts)
+    }
+}
+
+/// The `beta_relative` field: 0 is off, else finite and > 0.
+pub(crate) fn relative_beta(v: f64) -> Result<Option<f64>> {
+    if v == 0.0 {
+        Ok(None)
+    } else if v.is_finite() && v > 0.0 {
+        Ok(Some(v))
+    } else {
+        Err(Error::invalid_argument(format!(
+            "options.beta_relative is {v}; expected 0 (off) or a finite value > 0"
+        )))
     }
 }
 

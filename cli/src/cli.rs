@@ -84,6 +84,11 @@ pub struct EditArgs {
     /// Time scale of the space-time metric (overrides the edit file).
     #[arg(long, value_name = "B", value_parser = parse_beta, allow_negative_numbers = true)]
     pub beta: Option<f64>,
+    /// Dimensionless time scale R: beta = R * (mean edge length / mean frame
+    /// interval)^2 of the sequence, the same in any unit (overrides --beta and
+    /// the edit file's beta).
+    #[arg(long, value_name = "R", value_parser = parse_beta, allow_negative_numbers = true, conflicts_with = "beta")]
+    pub beta_relative: Option<f64>,
     /// Frame window K0:K1, inclusive (overrides the edit file).
     #[arg(long, value_name = "K0:K1", value_parser = parse_window)]
     pub window: Option<(usize, usize)>,

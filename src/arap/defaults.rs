@@ -16,3 +16,8 @@ pub const DEFAULT_SR_ALPHA: f64 = 0.02;
 /// reports 10–157 iterations to its (absolute) 1e-3 stopping rule, most
 /// edits under 40, and 10 iterations for its largest example.
 pub const DEFAULT_MAX_ITERATIONS: usize = 50;
+
+/// Default objective tolerance: iterations also stop when the penalised
+/// objective decreased over an iteration by less than this fraction of its
+/// value (chosen by measurement: docs/BENCHMARKS.md, "Stopping rule").
+pub const DEFAULT_OBJECTIVE_TOLERANCE: f64 = 1e-5;

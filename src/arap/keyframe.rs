@@ -14,13 +14,14 @@
 use std::sync::Arc;
 
 use super::defaults::{
-    DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_RELATIVE_TOLERANCE, DEFAULT_SR_ALPHA,
+    DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_OBJECTIVE_TOLERANCE,
+    DEFAULT_RELATIVE_TOLERANCE, DEFAULT_SR_ALPHA,
 };
 use super::graph::Graph;
 use super::progress::{ArapStats, Progress};
 use super::region::Region;
 use super::rotation_smoothness::RotationSmoothness;
-use super::solver::{Prepared, SolveInput, solve};
+use super::solver::{Iterate, Prepared, SolveInput, solve};
 use crate::connectivity::Connectivity;
 use crate::error::{Error, ErrorKind, Result};
 use crate::geometry::{self, Vec3};
@@ -78,6 +79,10 @@ pub struct FrameEditOptions {
     pub anchor_roi_boundary: bool,
     /// ARAP (default) or SR-ARAP.
     pub method: KeyFrameMethod,
+    /// Also stop when the penalised objective decreased over an iteration
+    /// by less than this fraction of its value (dimensionless, finite,
+    /// `>= 0`; `0` turns the rule off); `None`: [`DEFAULT_OBJECTIVE_TOLERANCE`].
+    pub objective_tolerance: Option<f64>,
 }
 
 impl Default for FrameEditOptions {
@@ -88,6 +93,7 @@ impl Default for FrameEditOptions {
             max_iterations: DEFAULT_MAX_ITERATIONS,
             anchor_roi_boundary: true,
             method: KeyFrameMethod::Arap,
+            objective_tolerance: None,
         }
     }
 }
@@ -125,6 +131,7 @@ pub struct FrameEditor {
     /// The SR-ARAP term, `None` for ARAP.
     smoothness: Option<RotationSmoothness>,
     tolerance: f64,
+    objective_tolerance: f64,
     max_iterations: usize,
 }
 
@@ -189,6 +196,10 @@ impl FrameEditor {
             DEFAULT_RELATIVE_TOLERANCE * geometry::norm(geometry::sub(hi, lo))
         });
         check_tolerance(tolerance)?;
+        let objective_tolerance = options
+            .objective_tolerance
+            .unwrap_or(DEFAULT_OBJECTIVE_TOLERANCE);
+        check_tolerance(objective_tolerance)?;
         let smoothness = match options.method {
             KeyFrameMethod::Arap => None,
             KeyFrameMethod::SrArap { alpha } => {
@@ -203,6 +214,7 @@ impl FrameEditor {
             prepared,
             smoothness,
             tolerance,
+            objective_tolerance,
             max_iterations: options.max_iterations,
         })
     }
@@ -225,6 +237,18 @@ impl FrameEditor {
         targets: &[Vec3],
         progress: Option<&mut dyn FnMut(Progress) -> bool>,
     ) -> Result<(Vec<Vec3>, ArapStats)> {
+        let (out, _, stats) = self.deform_from(targets, None, progress)?;
+        Ok((out, stats))
+    }
+
+    /// [`FrameEditor::deform`] started from where an earlier deform of this
+    /// editor ended (`start`; `None`: cold), also returning where this one ended.
+    pub(crate) fn deform_from(
+        &self,
+        targets: &[Vec3],
+        start: Option<&Iterate<3>>,
+        progress: Option<&mut dyn FnMut(Progress) -> bool>,
+    ) -> Result<(Vec<Vec3>, Iterate<3>, ArapStats)> {
         if targets.len() != self.handles.len() {
             return Err(Error::new(
                 ErrorKind::DimensionMismatch,
@@ -263,16 +287,18 @@ impl FrameEditor {
             solved: 0..3,
             spatial: 0..3,
             tolerance: self.tolerance,
+            objective_tolerance: self.objective_tolerance,
+            start,
             max_iterations: self.max_iterations,
             rotation_smoothness: self.smoothness.as_ref(),
         };
-        let (x, mut stats) = solve(&self.prepared, &input, progress)?;
+        let (end, mut stats) = solve(&self.prepared, &input, progress)?;
         stats.kappa = self.prepared.kappa();
         let mut out = self.rest.clone();
-        for (&i, p) in self.region.vertices.iter().zip(x) {
-            out[i as usize] = p;
+        for (&i, p) in self.region.vertices.iter().zip(&end.points) {
+            out[i as usize] = *p;
         }
-        Ok((out, stats))
+        Ok((out, end, stats))
     }
 }
 

@@ -30,11 +30,12 @@ mod solver;
 mod weights;
 
 pub use defaults::{
-    DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_RELATIVE_TOLERANCE, DEFAULT_SR_ALPHA,
+    DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_OBJECTIVE_TOLERANCE,
+    DEFAULT_RELATIVE_TOLERANCE, DEFAULT_SR_ALPHA,
 };
 #[cfg(feature = "bench-internals")]
 pub use keyframe::cotangent_weights;
 pub use keyframe::{FrameEditOptions, FrameEditor, KeyFrameMethod};
-pub use progress::{ArapStats, Progress};
+pub use progress::{ArapStats, Progress, StopReason};
 pub use session::{ArapOptions, ArapSession, KeyFrame, TimeMode};
 pub use weights::ArapWeights;

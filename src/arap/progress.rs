@@ -18,14 +18,30 @@ pub struct Progress {
     pub max_change: f64,
 }
 
+/// Which rule ended an iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StopReason {
+    /// The iteration limit (not converged).
+    #[default]
+    IterationLimit,
+    /// No spatial coordinate changed by more than the (coordinate) tolerance
+    /// in the last global step.
+    Coordinates,
+    /// The penalised objective decreased over the last iteration by less
+    /// than the objective tolerance times its value (checked first).
+    Objective,
+}
+
 /// What a deformation did. Per-iteration vectors have `iterations + 1`
 /// entries: index 0 is the initial guess (all `R = I`).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ArapStats {
     /// Local/global iterations after the initial guess.
     pub iterations: usize,
-    /// Whether the stopping rule (rather than the iteration limit) ended it.
+    /// Whether a stopping rule (rather than the iteration limit) ended it.
     pub converged: bool,
+    /// Which rule ended it (of the space-time stage, for a session).
+    pub stopped_by: StopReason,
     /// ARAP energy `E` (no penalty; SR-ARAP: with the rotation-smoothness
     /// term) after each global step.
     pub energy: Vec<f64>,
@@ -40,6 +56,8 @@ pub struct ArapStats {
     pub max_time_drift: f64,
     /// The penalty weight used.
     pub kappa: f64,
+    /// The beta used (resolved from a relative beta; zero for static edits).
+    pub beta: f64,
     /// Seconds building and factorising the system (zero when reused).
     pub factor_seconds: f64,
     /// Seconds in local steps (rotation fits and energy).
@@ -48,4 +66,10 @@ pub struct ArapStats {
     pub global_seconds: f64,
     /// Seconds in static key-frame edits (their own factorisations included).
     pub key_frame_seconds: f64,
+    /// Local/global iterations of the static key-frame edits, summed.
+    pub key_frame_iterations: usize,
+    /// Of [`key_frame_seconds`](Self::key_frame_seconds), the seconds
+    /// building and factorising key frames' static systems (zero when every
+    /// one was reused).
+    pub key_frame_factor_seconds: f64,
 }

@@ -10,16 +10,19 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use super::defaults::{DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_RELATIVE_TOLERANCE};
+use super::defaults::{
+    DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_OBJECTIVE_TOLERANCE,
+    DEFAULT_RELATIVE_TOLERANCE,
+};
 use super::graph::Graph;
 use super::keyframe::{FrameEditOptions, FrameEditor, KeyFrameMethod, check_tolerance};
 use super::progress::{ArapStats, Progress};
 use super::region::Region;
-use super::solver::{Prepared, SolveInput, solve};
+use super::solver::{Iterate, Prepared, SolveInput, solve};
 use super::weights::ArapWeights;
 use crate::error::{Error, ErrorKind, Result};
 use crate::geometry::Vec3;
-use crate::operator::{Laplacian, LaplacianOptions};
+use crate::operator::{Laplacian, LaplacianOptions, resolve_beta};
 use crate::sequence::MeshSequence;
 use crate::weighting::Weighting;
 
@@ -37,8 +40,15 @@ pub enum TimeMode {
 /// Options of an [`ArapSession`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ArapOptions {
-    /// Time scale of the metric (SPEC §2), finite and `> 0`; default 1.
+    /// Time scale of the metric (SPEC §2), in (length unit / time unit)^2,
+    /// finite and `> 0`; default 1. Ignored when `beta_relative` is set; a
+    /// session's [`options`](ArapSession::options) hold the resolved value.
     pub beta: f64,
+    /// Dimensionless beta (`Some(r)`, finite, `> 0`): `beta = r (l / dt)^2`
+    /// with `l` the mean edge length and `dt` the mean frame interval of the
+    /// rest sequence (see [`LaplacianOptions::beta_relative`]), so an edit
+    /// does not depend on the capture's units. Default `None`.
+    pub beta_relative: Option<f64>,
     /// Soft-constraint weight; `None`: [`DEFAULT_KAPPA_SCALE`] times the mean
     /// diagonal entry of the whole sequence's `-W+` over the solved unknowns.
     pub kappa: Option<f64>,
@@ -46,9 +56,21 @@ pub struct ArapOptions {
     /// iterations; `None`: [`DEFAULT_RELATIVE_TOLERANCE`] times the rest
     /// bounding-box diagonal (the paper used 1e-3 absolute).
     pub tolerance: Option<f64>,
+    /// Also stop when the penalised objective decreased over an iteration
+    /// by less than this fraction of its value (dimensionless, finite,
+    /// `>= 0`; `0` turns the rule off); `None`:
+    /// [`DEFAULT_OBJECTIVE_TOLERANCE`]. Applies to the static key-frame
+    /// edits too.
+    pub objective_tolerance: Option<f64>,
     /// Iteration limit after the initial guess; default
     /// [`DEFAULT_MAX_ITERATIONS`] (the paper's Table 1: 10–157).
     pub max_iterations: usize,
+    /// Start each [`ArapSession::deform`] from the previous result's points
+    /// and rotations when the system is unchanged (same ROI, window,
+    /// key-frame set and anchors; for a key frame's static edit, the same
+    /// handle vertices); default on. Off: every deform starts from the rest
+    /// points with all `R = I`.
+    pub warm_start: bool,
     /// Anchor ROI vertices with a neighbour outside the ROI, every frame of
     /// the window, at rest (default on).
     pub anchor_roi_boundary: bool,
@@ -69,9 +91,12 @@ impl Default for ArapOptions {
     fn default() -> Self {
         ArapOptions {
             beta: 1.0,
+            beta_relative: None,
             kappa: None,
             tolerance: None,
+            objective_tolerance: None,
             max_iterations: DEFAULT_MAX_ITERATIONS,
+            warm_start: true,
             anchor_roi_boundary: true,
             anchor_window_ends: true,
             time: TimeMode::Free,
@@ -134,6 +159,30 @@ struct System {
     anchor_source: Vec<Option<usize>>,
     /// Rest points `X` of the unknowns.
     rest: Vec<[f64; 4]>,
+    /// Where the last successful deform on this system ended (warm start).
+    last: Option<Iterate<4>>,
+}
+
+/// What a key frame's static editor depends on: when it changes, rebuild.
+#[derive(Debug, Clone, PartialEq)]
+struct EditorKey {
+    frame: usize,
+    roi: Option<Vec<u32>>,
+    handles: Vec<u32>,
+    method: KeyFrameMethod,
+    tolerance: Option<f64>,
+    objective_tolerance: Option<f64>,
+    max_iterations: usize,
+    anchor_roi_boundary: bool,
+}
+
+/// The factorised static editor of one handle key frame, kept across
+/// deforms while its [`EditorKey`] holds.
+struct CachedEditor {
+    key: EditorKey,
+    editor: FrameEditor,
+    /// Where its last edit (of a successful deform) ended (warm start).
+    last: Option<Iterate<3>>,
 }
 
 /// A space-time ARAP editing session on one sequence.
@@ -148,6 +197,8 @@ pub struct ArapSession {
     window: (usize, usize),
     key_frames: Vec<KeyFrame>,
     system: Option<System>,
+    /// Static editors of handle key frames, at most one per frame.
+    editors: Vec<CachedEditor>,
     positions: Vec<Vec3>,
 }
 
@@ -156,6 +207,7 @@ impl ArapSession {
     /// (cotangent dual, default quadrature, `beta = options.beta`,
     /// `weighting = options.weighting`).
     pub fn new(seq: Arc<MeshSequence>, options: ArapOptions) -> Result<ArapSession> {
+        let options = resolved(&seq, options)?;
         let lap = Laplacian::new(
             seq,
             &LaplacianOptions {
@@ -170,6 +222,7 @@ impl ArapSession {
     /// A session using an existing operator's (clamped) weights; its beta
     /// and weighting must equal `options.beta` and `options.weighting`.
     pub fn with_laplacian(lap: &Laplacian, options: ArapOptions) -> Result<ArapSession> {
+        let options = resolved(lap.sequence(), options)?;
         if lap.options().beta != options.beta {
             return Err(Error::invalid_argument(format!(
                 "the operator was built with beta = {}, the options ask for beta = {}",
@@ -210,6 +263,7 @@ impl ArapSession {
                 format!("ARAP weights do not match the sequence (K, V, E) = {shape:?}"),
             ));
         }
+        let options = resolved(&seq, options)?;
         check_options(&options)?;
         Ok(ArapSession {
             window: (0, seq.n_frames() - 1),
@@ -220,6 +274,7 @@ impl ArapSession {
             roi: None,
             key_frames: Vec::new(),
             system: None,
+            editors: Vec::new(),
         })
     }
 
@@ -236,6 +291,7 @@ impl ArapSession {
     /// Replaces the options; `beta` and `weighting` must stay the same (the
     /// weights depend on them: build a new session for other values).
     pub fn set_options(&mut self, options: ArapOptions) -> Result<()> {
+        let options = resolved(&self.seq, options)?;
         if options.beta != self.options.beta {
             return Err(Error::invalid_argument(
                 "beta cannot change within a session: its weights depend on it",
@@ -285,7 +341,53 @@ impl ArapSession {
         for kf in &key_frames {
             self.check_key_frame(kf)?;
         }
+        // A key frame given again is rebuilt unless it is identical (moving
+        // targets without rebuilding: set_key_frame_targets).
+        let old = std::mem::take(&mut self.key_frames);
+        self.editors.retain(|c| {
+            old.iter()
+                .any(|k| k.frame() == c.key.frame && key_frames.contains(k))
+        });
         self.key_frames = key_frames;
+        Ok(())
+    }
+
+    /// Moves the targets of the handles of key frame `frame` (same handle
+    /// vertices: `targets[h]` for its `h`-th handle, in the order they were
+    /// given) without rebuilding its static system; the next
+    /// [`deform`](Self::deform) reuses that factorisation and (with
+    /// [`ArapOptions::warm_start`]) starts from the previous result.
+    ///
+    /// Errors ([`ErrorKind::InvalidArgument`], nothing changed): `frame` has
+    /// no handle key frame, the number of targets differs from its number of
+    /// handles, or a target is not finite.
+    pub fn set_key_frame_targets(&mut self, frame: usize, targets: &[Vec3]) -> Result<()> {
+        let Some(KeyFrame::Handles { handles, .. }) =
+            self.key_frames.iter_mut().find(|k| k.frame() == frame)
+        else {
+            return Err(Error::invalid_argument(format!(
+                "frame {frame} has no key frame given by handles"
+            )));
+        };
+        if targets.len() != handles.len() {
+            return Err(Error::invalid_argument(format!(
+                "key frame {frame}: {} targets for its {} handles",
+                targets.len(),
+                handles.len()
+            )));
+        }
+        if let Some(h) = targets
+            .iter()
+            .position(|t| t.iter().any(|c| !c.is_finite()))
+        {
+            return Err(Error::invalid_argument(format!(
+                "key frame {frame}: target {h} (vertex {}) is not finite",
+                handles[h].0
+            )));
+        }
+        for (h, t) in handles.iter_mut().zip(targets) {
+            h.1 = *t;
+        }
         Ok(())
     }
 
@@ -304,6 +406,7 @@ impl ArapSession {
     /// Removes every key frame.
     pub fn clear_key_frames(&mut self) {
         self.key_frames.clear();
+        self.editors.clear();
     }
 
     /// The key frames, sorted by frame.
@@ -311,9 +414,16 @@ impl ArapSession {
         &self.key_frames
     }
 
-    /// Restores the result to the rest sequence (ROI, window and key frames stay).
+    /// Restores the result to the rest sequence (ROI, window and key frames
+    /// stay); the next deform starts cold.
     pub fn reset(&mut self) {
         self.positions.copy_from_slice(self.seq.positions());
+        if let Some(system) = &mut self.system {
+            system.last = None;
+        }
+        for c in &mut self.editors {
+            c.last = None;
+        }
     }
 
     /// The current result, `K x V` points frame-major (the rest sequence
@@ -328,18 +438,24 @@ impl ArapSession {
         &self.positions[k * v..(k + 1) * v]
     }
 
-    /// Runs the deformation: edits handle key frames statically, (re)builds
-    /// and factorises the system if the ROI, window, key-frame set or anchor
-    /// options changed, then iterates. `progress` is called after every
-    /// iteration; returning `false` cancels with [`ErrorKind::Cancelled`]
-    /// (the previous result is kept and the session stays usable).
+    /// Runs the deformation: edits handle key frames statically (each with
+    /// its cached factorisation, rebuilt when its handle vertices, the ROI or
+    /// the options it uses changed), (re)builds and factorises the system if
+    /// the ROI, window, key-frame set or anchor options changed, then
+    /// iterates; with [`ArapOptions::warm_start`] each stage starts from
+    /// where the previous successful deform of the same system ended.
+    /// `progress` is called after every iteration of every stage (the static
+    /// key-frame edits first, in frame order, each counting from 0, then the
+    /// space-time iteration); returning `false` cancels with
+    /// [`ErrorKind::Cancelled`] (the previous result is kept and the session
+    /// stays usable).
     ///
     /// Errors: key frames outside the window or handles outside the ROI
     /// ([`ErrorKind::InvalidArgument`]), an unanchored region
     /// ([`ErrorKind::Unanchored`]), factorisation failures.
     pub fn deform(
         &mut self,
-        progress: Option<&mut dyn FnMut(Progress) -> bool>,
+        mut progress: Option<&mut dyn FnMut(Progress) -> bool>,
     ) -> Result<ArapStats> {
         let key = self.system_key();
         let mut factor_seconds = 0.0;
@@ -349,12 +465,13 @@ impl ArapSession {
             factor_seconds = system.prepared.factor_seconds;
             self.system = Some(system);
         }
+        let start = Instant::now();
+        let (key_targets, key_ends, key_frame_iterations, key_frame_factor_seconds) =
+            self.key_frame_targets(reborrow(&mut progress))?;
+        let key_frame_seconds = start.elapsed().as_secs_f64();
         let Some(system) = self.system.as_ref() else {
             return Err(Error::new(ErrorKind::Internal, "ARAP system missing"));
         };
-        let start = Instant::now();
-        let key_targets = self.key_frame_targets(&system.region)?;
-        let key_frame_seconds = start.elapsed().as_secs_f64();
         let targets = self.anchor_targets(system, &key_targets);
         let tolerance = match self.options.tolerance {
             Some(t) => t,
@@ -370,20 +487,37 @@ impl ArapSession {
             solved,
             spatial: 1..4,
             tolerance,
+            objective_tolerance: self
+                .options
+                .objective_tolerance
+                .unwrap_or(DEFAULT_OBJECTIVE_TOLERANCE),
+            start: system.last.as_ref().filter(|_| self.options.warm_start),
             max_iterations: self.options.max_iterations,
             rotation_smoothness: None,
         };
-        let (x, mut stats) = solve(&system.prepared, &input, progress)?;
+        let (end, mut stats) = solve(&system.prepared, &input, progress)?;
         stats.kappa = system.prepared.kappa();
+        stats.beta = self.options.beta;
         stats.factor_seconds = factor_seconds;
         stats.key_frame_seconds = key_frame_seconds;
+        stats.key_frame_iterations = key_frame_iterations;
+        stats.key_frame_factor_seconds = key_frame_factor_seconds;
         stats.max_time_drift = store_result(
             &self.seq,
             self.options.beta,
             system,
-            &x,
+            &end.points,
             &mut self.positions,
         );
+        // Success: keep where every stage ended for the next warm start.
+        if let Some(system) = self.system.as_mut() {
+            system.last = Some(end);
+        }
+        for (c, end) in self.editors.iter_mut().zip(key_ends) {
+            if let Some(end) = end {
+                c.last = Some(end);
+            }
+        }
         Ok(stats)
     }
 
@@ -509,6 +643,7 @@ impl ArapSession {
             prepared,
             anchor_source,
             rest,
+            last: None,
         })
     }
 
@@ -541,41 +676,99 @@ impl ArapSession {
 
     /// The edited positions of every key frame's ROI vertices (`V` points
     /// per key frame, in key-frame order; static ARAP or SR-ARAP for handle
-    /// key frames).
-    fn key_frame_targets(&self, region: &Region) -> Result<Vec<Vec<Vec3>>> {
+    /// key frames, through the cached editors, which this builds or rebuilds
+    /// as needed), where each cached editor's edit ended (in the order of
+    /// `self.editors`, `None` for those not run), the iterations done and
+    /// the seconds spent building editors.
+    #[allow(clippy::type_complexity)]
+    fn key_frame_targets(
+        &mut self,
+        mut progress: Option<&mut dyn FnMut(Progress) -> bool>,
+    ) -> Result<(Vec<Vec<Vec3>>, Vec<Option<Iterate<3>>>, usize, f64)> {
         let conn = self.seq.connectivity();
-        let base = FrameEditOptions {
-            kappa: None,
-            tolerance: self.options.tolerance,
-            max_iterations: self.options.max_iterations,
-            anchor_roi_boundary: self.options.anchor_roi_boundary,
-            method: KeyFrameMethod::Arap,
-        };
-        self.key_frames
+        let options = &self.options;
+        let roi = &self.roi;
+        let editor_key =
+            |frame: usize, handles: &[(u32, Vec3)], method: KeyFrameMethod| EditorKey {
+                frame,
+                roi: roi.clone(),
+                handles: handles.iter().map(|h| h.0).collect(),
+                method,
+                tolerance: options.tolerance,
+                objective_tolerance: options.objective_tolerance,
+                max_iterations: options.max_iterations,
+                anchor_roi_boundary: options.anchor_roi_boundary,
+            };
+        // Drop editors that no longer match their key frame, build missing ones.
+        let wanted: Vec<EditorKey> = self
+            .key_frames
             .iter()
-            .map(|kf| match kf {
-                KeyFrame::Frame { positions, .. } => Ok(positions.clone()),
+            .filter_map(|kf| match kf {
                 KeyFrame::Handles {
                     frame,
                     handles,
                     method,
-                } => {
-                    let options = FrameEditOptions {
-                        method: *method,
-                        ..base
-                    };
-                    let vertices: Vec<u32> = handles.iter().map(|h| h.0).collect();
-                    let targets: Vec<Vec3> = handles.iter().map(|h| h.1).collect();
-                    let roi = self.roi.as_ref().map(|_| region.vertices.as_slice());
-                    let editor =
-                        FrameEditor::new(conn, self.seq.frame(*frame), roi, &vertices, &options)
-                            .map_err(|e| {
-                                Error::new(e.kind(), format!("key frame {frame}: {}", e.message()))
-                            })?;
-                    Ok(editor.deform(&targets, None)?.0)
-                }
+                } => Some(editor_key(*frame, handles, *method)),
+                KeyFrame::Frame { .. } => None,
             })
-            .collect()
+            .collect();
+        self.editors.retain(|c| wanted.contains(&c.key));
+        let mut build_seconds = 0.0;
+        for key in wanted {
+            if self.editors.iter().any(|c| c.key == key) {
+                continue;
+            }
+            let build = Instant::now();
+            let frame = key.frame;
+            let editor_options = FrameEditOptions {
+                kappa: None,
+                tolerance: key.tolerance,
+                objective_tolerance: key.objective_tolerance,
+                max_iterations: key.max_iterations,
+                anchor_roi_boundary: key.anchor_roi_boundary,
+                method: key.method,
+            };
+            let editor = FrameEditor::new(
+                conn,
+                self.seq.frame(frame),
+                key.roi.as_deref(),
+                &key.handles,
+                &editor_options,
+            )
+            .map_err(|e| Error::new(e.kind(), format!("key frame {frame}: {}", e.message())))?;
+            self.editors.push(CachedEditor {
+                key,
+                editor,
+                last: None,
+            });
+            build_seconds += build.elapsed().as_secs_f64();
+        }
+        let mut ends: Vec<Option<Iterate<3>>> = vec![None; self.editors.len()];
+        let mut iterations = 0;
+        let mut out = Vec::with_capacity(self.key_frames.len());
+        for kf in &self.key_frames {
+            match kf {
+                KeyFrame::Frame { positions, .. } => out.push(positions.clone()),
+                KeyFrame::Handles { frame, handles, .. } => {
+                    let Some(c) = self.editors.iter().position(|c| c.key.frame == *frame) else {
+                        return Err(Error::new(ErrorKind::Internal, "key-frame editor missing"));
+                    };
+                    let cached = &self.editors[c];
+                    let targets: Vec<Vec3> = handles.iter().map(|h| h.1).collect();
+                    let start = cached.last.as_ref().filter(|_| options.warm_start);
+                    let (positions, end, st) = cached
+                        .editor
+                        .deform_from(&targets, start, reborrow(&mut progress))
+                        .map_err(|e| {
+                            Error::new(e.kind(), format!("key frame {frame}: {}", e.message()))
+                        })?;
+                    iterations += st.iterations;
+                    ends[c] = Some(end);
+                    out.push(positions);
+                }
+            }
+        }
+        Ok((out, ends, iterations, build_seconds))
     }
 
     /// The 4D target of every anchored unknown.
@@ -651,6 +844,25 @@ fn anchors(
     (anchors, source)
 }
 
+/// A shorter-lived reborrow of a progress callback, to pass it to a stage
+/// and keep it for the next.
+fn reborrow<'a>(
+    progress: &'a mut Option<&mut dyn FnMut(Progress) -> bool>,
+) -> Option<&'a mut dyn FnMut(Progress) -> bool> {
+    match progress {
+        Some(cb) => Some(&mut **cb),
+        None => None,
+    }
+}
+
+/// `options` with beta resolved for `seq` (`beta_relative` kept).
+fn resolved(seq: &MeshSequence, options: ArapOptions) -> Result<ArapOptions> {
+    Ok(ArapOptions {
+        beta: resolve_beta(seq, options.beta, options.beta_relative)?,
+        ..options
+    })
+}
+
 fn check_options(options: &ArapOptions) -> Result<()> {
     options.weighting.validate()?;
     if !(options.beta.is_finite() && options.beta > 0.0) {
@@ -668,6 +880,10 @@ fn check_options(options: &ArapOptions) -> Result<()> {
     }
     if let Some(t) = options.tolerance {
         check_tolerance(t)?;
+    }
+    if let Some(t) = options.objective_tolerance {
+        check_tolerance(t)
+            .map_err(|e| Error::invalid_argument(format!("objective {}", e.message())))?;
     }
     Ok(())
 }

@@ -15,7 +15,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::graph::Graph;
-use super::progress::{ArapStats, Progress};
+use super::progress::{ArapStats, Progress, StopReason};
 use super::rotation::{Mat, best_rotation, identity};
 use super::rotation_smoothness::RotationSmoothness;
 use crate::error::{Error, ErrorKind, Result};
@@ -147,25 +147,67 @@ pub(crate) struct SolveInput<'a, const D: usize> {
     pub spatial: Range<usize>,
     /// Stop when the largest change of a spatial coordinate is below this.
     pub tolerance: f64,
+    /// Or when the penalised objective decreased over the last iteration by
+    /// less than this fraction of its value (`0`: rule off).
+    pub objective_tolerance: f64,
+    /// Start from these points and rotations (the previous solve of the same
+    /// system) instead of the rest points with all `R = I`.
+    pub start: Option<&'a Iterate<D>>,
     /// At most this many local/global iterations after the initial guess.
     pub max_iterations: usize,
     /// The SR-ARAP rotation coupling over the `n` unknowns, or `None` (ARAP).
     pub rotation_smoothness: Option<&'a RotationSmoothness>,
 }
 
+/// Where an iteration ended: the points and the rotations fitted to them
+/// (`n` each), from which a later solve of the same system can start.
+#[derive(Debug, Clone)]
+pub(crate) struct Iterate<const D: usize> {
+    /// Points `X'`.
+    pub points: Vec<[f64; D]>,
+    /// Rotations fitted to `points`.
+    pub rotations: Vec<Mat<D>>,
+    /// The right singular vectors of those fits (warm starts of the next).
+    pub fit_starts: Vec<Mat<D>>,
+}
+
+/// Whether the stopping rule holds after the last global step: the largest
+/// coordinate change, or the relative decrease of the objective (which needs
+/// two objective values).
+fn stop_rule(stats: &ArapStats, input_tolerance: f64, objective_tolerance: f64) -> StopReason {
+    if let [.., before, after] = stats.objective[..] {
+        let decrease = before - after;
+        if decrease >= 0.0 && decrease < objective_tolerance * after.abs() {
+            return StopReason::Objective;
+        }
+    }
+    if stats
+        .max_change
+        .last()
+        .is_some_and(|&c| c < input_tolerance)
+    {
+        return StopReason::Coordinates;
+    }
+    StopReason::IterationLimit
+}
+
 /// Runs the ARAP iteration: initial guess by one global solve with all
-/// `R = I`, then local/global steps until the stopping rule. Returns the
-/// deformed points (`n`) and the statistics (without the caller's own
-/// factorisation time, which [`Prepared::factor_seconds`] holds).
+/// `R = I` (or with the rotations of `input.start`, from its points), then
+/// local/global steps until the stopping rule. Returns where it ended and
+/// the statistics (without the caller's own factorisation time, which
+/// [`Prepared::factor_seconds`] holds).
 pub(crate) fn solve<const D: usize>(
     prep: &Prepared,
     input: &SolveInput<D>,
     mut progress: Option<&mut dyn FnMut(Progress) -> bool>,
-) -> Result<(Vec<[f64; D]>, ArapStats)> {
+) -> Result<(Iterate<D>, ArapStats)> {
     let n = prep.n();
     if input.rest.len() != n
         || input.targets.len() != prep.anchors.len()
         || input.rotation_smoothness.is_some_and(|sm| sm.n() != n)
+        || input.start.is_some_and(|s| {
+            s.points.len() != n || s.rotations.len() != n || s.fit_starts.len() != n
+        })
     {
         return Err(Error::new(
             ErrorKind::Internal,
@@ -177,9 +219,23 @@ pub(crate) fn solve<const D: usize>(
         target[a as usize] = *t;
     }
     let mut stats = ArapStats::default();
-    let mut x = input.rest.to_vec();
-    let mut rot: Vec<Mat<D>> = vec![identity(); n];
-    let mut warm: Vec<Mat<D>> = vec![identity(); n];
+    let (mut x, mut rot, mut warm) = match input.start {
+        None => (
+            input.rest.to_vec(),
+            vec![identity(); n],
+            vec![identity(); n],
+        ),
+        Some(start) => {
+            // Coordinates not solved keep their rest values.
+            let mut x = start.points.clone();
+            for (xa, ra) in x.iter_mut().zip(input.rest) {
+                for c in (0..D).filter(|c| !input.solved.contains(c)) {
+                    xa[c] = ra[c];
+                }
+            }
+            (x, start.rotations.clone(), start.fit_starts.clone())
+        }
+    };
     let mut rhs = vec![0.0; n * input.solved.len()];
     let mut delta = vec![0.0; rhs.len()];
     // Initial guess: R = I.
@@ -200,11 +256,9 @@ pub(crate) fn solve<const D: usize>(
         let penalty = penalty(prep, &x, &target);
         stats.energy.push(energy);
         stats.objective.push(energy + penalty);
-        let done = stats.iterations >= input.max_iterations
-            || stats
-                .max_change
-                .last()
-                .is_some_and(|&c| c < input.tolerance);
+        let reason = stop_rule(&stats, input.tolerance, input.objective_tolerance);
+        let done = reason != StopReason::IterationLimit || stats.iterations >= input.max_iterations;
+        stats.stopped_by = reason;
         if let Some(cb) = progress.as_deref_mut() {
             let p = Progress {
                 iteration: stats.iterations,
@@ -230,10 +284,7 @@ pub(crate) fn solve<const D: usize>(
         )?;
         stats.iterations += 1;
     }
-    stats.converged = stats
-        .max_change
-        .last()
-        .is_some_and(|&c| c < input.tolerance);
+    stats.converged = stats.stopped_by != StopReason::IterationLimit;
     stats.constraint_residual = prep
         .anchors
         .iter()
@@ -247,7 +298,14 @@ pub(crate) fn solve<const D: usize>(
                 .sqrt()
         })
         .fold(0.0, f64::max);
-    Ok((x, stats))
+    Ok((
+        Iterate {
+            points: x,
+            rotations: rot,
+            fit_starts: warm,
+        },
+        stats,
+    ))
 }
 
 /// `X' <- X' + A^-1 r` on the solved columns, `r` assembled edge by edge

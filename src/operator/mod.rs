@@ -31,8 +31,17 @@ use pattern::{RowTemplate, space_time_pattern_from};
 /// Options of [`Laplacian::new`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LaplacianOptions {
-    /// Time scale of the metric `diag(beta, 1, 1, 1)`: finite, `> 0` (default 1).
+    /// Time scale of the metric `diag(beta, 1, 1, 1)`, in (length unit /
+    /// time unit)^2: finite, `> 0` (default 1). Ignored when
+    /// [`beta_relative`](Self::beta_relative) is set.
     pub beta: f64,
+    /// Dimensionless beta: `Some(r)` sets `beta = r (l / dt)^2`, `l` the
+    /// mean edge length ([`MeshSequence::mean_edge_length`]) and `dt` the
+    /// mean frame interval ([`MeshSequence::mean_frame_interval`]) of the
+    /// sequence, so the same `r` does the same on a capture in any length or
+    /// time unit. `r` finite and `> 0`; needs `K >= 2`. Default `None`. The
+    /// operator's [`options`](Laplacian::options) hold the resolved beta.
+    pub beta_relative: Option<f64>,
     /// Spatial edge dual (default [`SpatialDual::Cotangent`]).
     pub spatial_dual: SpatialDual,
     /// Time quadrature (default adaptive, `tol = 1e-10`).
@@ -49,6 +58,7 @@ impl Default for LaplacianOptions {
     fn default() -> Self {
         LaplacianOptions {
             beta: 1.0,
+            beta_relative: None,
             spatial_dual: SpatialDual::default(),
             quadrature: Quadrature::default(),
             degenerate: DegeneratePolicy::default(),
@@ -58,11 +68,29 @@ impl Default for LaplacianOptions {
 }
 
 impl LaplacianOptions {
+    /// These options with `beta` resolved for `seq`: `beta_relative *
+    /// (l / dt)^2` when [`beta_relative`](Self::beta_relative) is set (kept),
+    /// else unchanged. Errors ([`ErrorKind::InvalidArgument`](crate::ErrorKind::InvalidArgument)):
+    /// a relative beta that is not finite and `> 0`, or one on a sequence of
+    /// one frame.
+    pub fn resolved(&self, seq: &MeshSequence) -> Result<LaplacianOptions> {
+        Ok(LaplacianOptions {
+            beta: resolve_beta(seq, self.beta, self.beta_relative)?,
+            ..*self
+        })
+    }
+
     /// Checks `beta` (finite, `> 0`), the quadrature parameters and the
     /// weighting's `sigma` and `radius`; errors are
     /// [`ErrorKind::InvalidArgument`](crate::ErrorKind::InvalidArgument) naming the offending value.
     pub fn validate(&self) -> Result<()> {
-        if !(self.beta.is_finite() && self.beta > 0.0) {
+        if let Some(r) = self.beta_relative {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(Error::invalid_argument(format!(
+                    "relative beta must be finite and > 0, got {r}"
+                )));
+            }
+        } else if !(self.beta.is_finite() && self.beta > 0.0) {
             return Err(Error::invalid_argument(format!(
                 "beta must be finite and > 0, got {}",
                 self.beta
@@ -72,7 +100,7 @@ impl LaplacianOptions {
         self.weighting.validate()
     }
 
-    /// The options the dual measures depend on.
+    /// The options the dual measures depend on (beta resolved).
     fn dual_options(&self) -> DualOptions {
         DualOptions {
             beta: self.beta,
@@ -117,6 +145,7 @@ impl Laplacian {
     /// and `Delta_u` are then zero. The uniform weightings compute no
     /// geometric measure, so none of these geometric errors arises for them.
     pub fn new(seq: Arc<MeshSequence>, opts: &LaplacianOptions) -> Result<Laplacian> {
+        let opts = &opts.resolved(&seq)?;
         opts.validate()?;
         let template = RowTemplate::new(seq.connectivity());
         let band = TemporalBand::new(seq.n_frames(), seq.n_vertices(), opts.weighting.radius())?;
@@ -128,8 +157,9 @@ impl Laplacian {
     /// operator's pattern when the temporal band has the same radius (the
     /// pattern depends only on connectivity, `K` and the band radius).
     pub fn with_options(&self, opts: &LaplacianOptions) -> Result<Laplacian> {
-        opts.validate()?;
         let seq = &self.sequence;
+        let opts = &opts.resolved(seq)?;
+        opts.validate()?;
         let band = TemporalBand::new(seq.n_frames(), seq.n_vertices(), opts.weighting.radius())?;
         let pattern = if band == self.band {
             self.pattern().clone()
@@ -197,7 +227,8 @@ impl Laplacian {
         &self.sequence
     }
 
-    /// The options it was built with.
+    /// The options it was built with (beta resolved: see
+    /// [`LaplacianOptions::beta_relative`]).
     pub fn options(&self) -> &LaplacianOptions {
         &self.options
     }
@@ -337,4 +368,33 @@ impl Laplacian {
             })
             .collect()
     }
+}
+
+/// `beta`, or `relative (l / dt)^2` of `seq` when `relative` is given (see
+/// [`LaplacianOptions::beta_relative`]).
+pub(crate) fn resolve_beta(seq: &MeshSequence, beta: f64, relative: Option<f64>) -> Result<f64> {
+    let Some(r) = relative else {
+        return Ok(beta);
+    };
+    if !(r.is_finite() && r > 0.0) {
+        return Err(Error::invalid_argument(format!(
+            "relative beta must be finite and > 0, got {r}"
+        )));
+    }
+    if seq.n_frames() < 2 {
+        return Err(Error::invalid_argument(
+            "a relative beta needs a frame interval: the sequence has one frame",
+        ));
+    }
+    let scale = seq.mean_edge_length() / seq.mean_frame_interval();
+    let beta = r * scale * scale;
+    if !(beta.is_finite() && beta > 0.0) {
+        return Err(Error::invalid_argument(format!(
+            "relative beta {r} resolves to beta = {beta} (mean edge length {}, mean frame \
+             interval {})",
+            seq.mean_edge_length(),
+            seq.mean_frame_interval()
+        )));
+    }
+    Ok(beta)
 }

@@ -630,3 +630,139 @@ fn bad_key_frame_options_are_named_and_change_nothing() {
     meshseq_arap_free(session);
     meshseq_sequence_free(bar.seq);
 }
+
+#[test]
+fn targets_move_without_rebuilding_and_bad_ones_change_nothing() {
+    let bar = static_bar();
+    let mut session = ptr::null_mut();
+    assert_eq!(
+        meshseq_arap_new(bar.seq, &options(1.0), &mut session),
+        MESHSEQ_OK
+    );
+    set_up_edit(&bar, session, 0.2);
+    let mut stats = new_stats();
+    assert_eq!(
+        meshseq_arap_deform(session, None, ptr::null_mut(), &mut stats),
+        MESHSEQ_OK
+    );
+    assert!(stats.factor_seconds > 0.0);
+    let top: Vec<usize> = (0..bar.v).filter(|&i| bar.rest[3 * i + 1] > 0.95).collect();
+    let moved: Vec<f64> = top
+        .iter()
+        .flat_map(|&i| {
+            [
+                bar.rest[3 * i] + 0.3,
+                bar.rest[3 * i + 1],
+                bar.rest[3 * i + 2],
+            ]
+        })
+        .collect();
+    let n = top.len();
+    // Errors: no key frame at that frame, a wrong count, NULL, a NaN target.
+    let mut nan = moved.clone();
+    nan[4] = f64::NAN;
+    for (frame, targets, count, status, what) in [
+        (
+            0,
+            moved.as_ptr(),
+            n,
+            MESHSEQ_ERR_INVALID_ARGUMENT,
+            "frame 0",
+        ),
+        (
+            bar.k - 1,
+            moved.as_ptr(),
+            n - 1,
+            MESHSEQ_ERR_INVALID_ARGUMENT,
+            "targets for its",
+        ),
+        (
+            bar.k - 1,
+            ptr::null(),
+            n,
+            MESHSEQ_ERR_NULL_ARGUMENT,
+            "targets",
+        ),
+        (
+            bar.k - 1,
+            nan.as_ptr(),
+            n,
+            MESHSEQ_ERR_INVALID_ARGUMENT,
+            "target 1",
+        ),
+    ] {
+        let s = meshseq_arap_set_key_frame_targets(session, frame, targets, count);
+        assert_eq!(s, status, "{what}");
+        assert!(last_message().contains(what), "{}", last_message());
+    }
+    // Nothing changed: deforming again gives the same targets' result.
+    let mut before = vec![0.0; bar.k * bar.v * 3];
+    meshseq_arap_positions_f64(session, before.as_mut_ptr(), before.len());
+    assert_eq!(
+        meshseq_arap_set_key_frame_targets(session, bar.k - 1, moved.as_ptr(), n),
+        MESHSEQ_OK
+    );
+    let mut warm = new_stats();
+    assert_eq!(
+        meshseq_arap_deform(session, None, ptr::null_mut(), &mut warm),
+        MESHSEQ_OK
+    );
+    assert_eq!(warm.factor_seconds, 0.0, "the space-time system is reused");
+    assert!(
+        warm.stopped_by == MESHSEQ_STOP_COORDINATES || warm.stopped_by == MESHSEQ_STOP_OBJECTIVE
+    );
+    assert_eq!(warm.converged, 1);
+    let mut after = vec![0.0; before.len()];
+    meshseq_arap_positions_f64(session, after.as_mut_ptr(), after.len());
+    let last = (bar.k - 1) * bar.v * 3;
+    let moved_by = top
+        .iter()
+        .map(|&i| after[last + 3 * i] - before[last + 3 * i])
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        moved_by > 0.05,
+        "the handles followed the new targets: {moved_by}"
+    );
+    meshseq_arap_free(session);
+    meshseq_sequence_free(bar.seq);
+}
+
+#[test]
+fn a_relative_beta_is_resolved_and_reported() {
+    let bar = static_bar();
+    let rust = BarShape {
+        n_around: 8,
+        n_along: 10,
+        ..BarShape::default()
+    }
+    .static_sequence(5)
+    .unwrap();
+    let scale = rust.mean_edge_length() / rust.mean_frame_interval();
+    let mut o = options(123.0);
+    o.beta_relative = 0.5;
+    let mut session = ptr::null_mut();
+    assert_eq!(meshseq_arap_new(bar.seq, &o, &mut session), MESHSEQ_OK);
+    set_up_edit(&bar, session, 0.2);
+    let mut stats = new_stats();
+    assert_eq!(
+        meshseq_arap_deform(session, None, ptr::null_mut(), &mut stats),
+        MESHSEQ_OK
+    );
+    assert_eq!(stats.beta, 0.5 * scale * scale);
+    meshseq_arap_free(session);
+    for bad in [-1.0, f64::NAN, f64::INFINITY] {
+        o.beta_relative = bad;
+        let mut s2 = ptr::null_mut();
+        assert_eq!(
+            meshseq_arap_new(bar.seq, &o, &mut s2),
+            MESHSEQ_ERR_INVALID_ARGUMENT
+        );
+        assert!(
+            last_message().contains("beta_relative"),
+            "{}",
+            last_message()
+        );
+        assert!(s2.is_null());
+    }
+    meshseq_sequence_free(bar.seq);
+}

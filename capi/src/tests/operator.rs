@@ -47,6 +47,7 @@ fn meshseq_laplacian_options_zeroed() -> meshseq_laplacian_options {
         weighting: 0,
         gaussian_sigma: 0.0,
         gaussian_radius: 0,
+        beta_relative: 0.0,
     }
 }
 

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use meshseq::{ArapOptions, ArapStats, TimeMode};
+use meshseq::{ArapOptions, ArapStats, StopReason, TimeMode};
 use meshseq::{DegeneratePolicy, MeshSequence};
 use serde_json::json;
 
@@ -103,6 +103,7 @@ fn plan(
     };
     let options = ArapOptions {
         beta: args.beta.or(file.beta).unwrap_or(defaults.beta),
+        beta_relative: args.beta_relative,
         anchor_window_ends: !args.no_temporal_anchors && file.temporal_anchors.unwrap_or(true),
         max_iterations: args
             .max_iterations
@@ -159,7 +160,8 @@ fn report(
         "roi_vertices": plan.roi.as_ref().map_or(seq.n_vertices(), Vec::len),
         "key_frames": plan.key_frames.iter().map(|k| k.frame()).collect::<Vec<_>>(),
         "options": {
-            "beta": plan.options.beta,
+            "beta": st.beta,
+            "beta_relative": plan.options.beta_relative,
             "time": format!("{:?}", plan.options.time).to_lowercase(),
             "temporal_anchors": plan.options.anchor_window_ends,
             "roi_boundary_anchors": plan.options.anchor_roi_boundary,
@@ -169,6 +171,7 @@ fn report(
         },
         "iterations": st.iterations,
         "converged": st.converged,
+        "stopped_by": stop_reason(st.stopped_by),
         "energy": st.energy,
         "objective": st.objective,
         "max_change": st.max_change,
@@ -190,16 +193,22 @@ pub fn print_summary(st: &ArapStats, result: &EditResult) {
     let first = st.energy.first().copied().unwrap_or(0.0);
     let last = st.energy.last().copied().unwrap_or(0.0);
     say!(
-        "ARAP: {} iterations ({}), energy {first:.4e} -> {last:.4e}, constraint residual {:.2e}, \
-         time drift {:.3e} frames, {:.2} s",
+        "ARAP (beta {:.4e}): {} iterations ({}), energy {first:.4e} -> {last:.4e}, constraint \
+         residual {:.2e}, time drift {:.3e} frames, {:.2} s",
+        st.beta,
         st.iterations,
-        if st.converged {
-            "converged"
-        } else {
-            "iteration limit reached"
-        },
+        stop_reason(st.stopped_by),
         st.constraint_residual,
         st.max_time_drift,
         result.total_seconds
     );
+}
+
+/// How the report names the rule that stopped the iteration.
+fn stop_reason(reason: StopReason) -> &'static str {
+    match reason {
+        StopReason::IterationLimit => "iteration limit reached",
+        StopReason::Coordinates => "converged: coordinate tolerance",
+        StopReason::Objective => "converged: objective tolerance",
+    }
 }

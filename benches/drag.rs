@@ -1,0 +1,175 @@
+//! Interactive drag loop (`cargo bench --bench drag`; the shared data must be
+//! at `../shared/data` or `$MESHSEQ_DATA_DIR`).
+//!
+//! One session per path on a 9-frame window around a key frame, whole mesh,
+//! default options: in the key frame the 3% lowest vertices are dragged up
+//! to 10% of the frame's height (and sideways by half that) in 12 equal
+//! steps while the top 10% are held. Two paths, measured in the same run:
+//!
+//! * *rebuild*: every step gives the key frame's handles again
+//!   ([`ArapSession::add_key_frame`]) and deforms cold (`warm_start` off), so
+//!   the key frame's static system is refactorised and both stages start
+//!   from the rest points with `R = I`;
+//! * *drag*: the handles are given once, then every step moves their targets
+//!   ([`ArapSession::set_key_frame_targets`]) and deforms warm.
+//!
+//! Printed: per-step `deform` seconds after the first (median, worst), their
+//! ratio, the iterations, and how far each drag step's result is from the
+//! rebuild path's (a cold solve of the same targets), relative to the
+//! stopping tolerance.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+use meshseq::geometry::{Vec3, norm, sub};
+use meshseq::{
+    ArapOptions, ArapSession, DEFAULT_RELATIVE_TOLERANCE, KeyFrame, Laplacian, LaplacianOptions,
+    MeshSequence, SequenceOptions,
+};
+
+const STEPS: usize = 12;
+
+fn load(name: &str) -> Option<Arc<MeshSequence>> {
+    let dir = std::env::var_os("MESHSEQ_DATA_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data"))
+        .join(name);
+    if !dir.is_dir() {
+        eprintln!("skipping {name}: {} not found", dir.display());
+        return None;
+    }
+    let seq = meshseq::io::read_obj_sequence(&dir, None, SequenceOptions::default()).ok()?;
+    Some(Arc::new(seq))
+}
+
+fn median(mut x: Vec<f64>) -> f64 {
+    x.sort_by(f64::total_cmp);
+    x[x.len() / 2]
+}
+
+/// The handles of the drag and their targets after `step` of [`STEPS`]:
+/// the lowest 3% of the key frame's vertices moved by `step / STEPS` of
+/// (5%, 10%, 0) of the frame's height, the top 10% at rest.
+fn drag_handles(frame: &[Vec3], step: usize) -> Vec<(u32, Vec3)> {
+    let mut by_height: Vec<u32> = (0..frame.len() as u32).collect();
+    by_height.sort_by(|&a, &b| frame[a as usize][1].total_cmp(&frame[b as usize][1]));
+    let height =
+        frame[by_height[by_height.len() - 1] as usize][1] - frame[by_height[0] as usize][1];
+    let n_low = frame.len() * 3 / 100;
+    let n_top = frame.len() / 10;
+    let f = step as f64 / STEPS as f64;
+    let low = by_height[..n_low].iter().map(|&i| {
+        let p = frame[i as usize];
+        (i, [p[0] + 0.05 * height * f, p[1] + 0.1 * height * f, p[2]])
+    });
+    let top = by_height[frame.len() - n_top..]
+        .iter()
+        .map(|&i| (i, frame[i as usize]));
+    low.chain(top).collect()
+}
+
+struct Run {
+    /// Seconds of each step's deform (step 1 first).
+    seconds: Vec<f64>,
+    /// (key-frame, space-time) iterations of each step.
+    iterations: Vec<(usize, usize)>,
+    /// Each step's result, `K x V` points.
+    results: Vec<Vec<Vec3>>,
+}
+
+fn run(lap: &Laplacian, window: (usize, usize), key: usize, drag: bool) -> Run {
+    let options = ArapOptions {
+        warm_start: drag,
+        ..ArapOptions::default()
+    };
+    let mut s = ArapSession::with_laplacian(lap, options).expect("session");
+    s.set_window(window.0, window.1).expect("window");
+    let rest = lap.sequence().frame(key).to_vec();
+    let mut out = Run {
+        seconds: Vec::new(),
+        iterations: Vec::new(),
+        results: Vec::new(),
+    };
+    for step in 1..=STEPS {
+        let handles = drag_handles(&rest, step);
+        if drag && step > 1 {
+            let targets: Vec<Vec3> = handles.iter().map(|h| h.1).collect();
+            s.set_key_frame_targets(key, &targets).expect("targets");
+        } else {
+            s.add_key_frame(KeyFrame::Handles {
+                frame: key,
+                handles,
+                method: Default::default(),
+            })
+            .expect("key frame");
+        }
+        let t = Instant::now();
+        let st = s.deform(None).expect("deform");
+        out.seconds.push(t.elapsed().as_secs_f64());
+        out.iterations
+            .push((st.key_frame_iterations, st.iterations));
+        out.results.push(s.positions().to_vec());
+    }
+    out
+}
+
+fn bench(name: &str, window: (usize, usize), key: usize) {
+    let Some(seq) = load(name) else { return };
+    let lap = Laplacian::new(seq.clone(), &LaplacianOptions::default()).expect("operator");
+    let tolerance = DEFAULT_RELATIVE_TOLERANCE * seq.bounding_box_diagonal();
+    let old = run(&lap, window, key, false);
+    let new = run(&lap, window, key, true);
+    let describe = |label: &str, r: &Run| {
+        let later = r.seconds[1..].to_vec();
+        let worst = later.iter().copied().fold(0.0, f64::max);
+        let med = median(later);
+        let its: Vec<String> = r
+            .iterations
+            .iter()
+            .map(|(k, t)| format!("{k}+{t}"))
+            .collect();
+        println!(
+            "  {label}: first deform {:.3} s; steps 2..{STEPS}: median {:.3} s, worst {:.3} s; \
+             iterations (key frame + space-time) per step: {}",
+            r.seconds[0],
+            med,
+            worst,
+            its.join(" ")
+        );
+        (med, worst)
+    };
+    println!(
+        "{name}: frames {}..{} (key {key}), whole mesh ({} vertices), {STEPS} drag steps",
+        window.0,
+        window.1,
+        seq.n_vertices()
+    );
+    let (old_med, old_worst) = describe("rebuild + cold", &old);
+    let (new_med, new_worst) = describe("set targets + warm", &new);
+    let distance: Vec<f64> = old
+        .results
+        .iter()
+        .zip(&new.results)
+        .map(|(a, b)| {
+            a.iter()
+                .zip(b)
+                .map(|(p, q)| norm(sub(*p, *q)))
+                .fold(0.0, f64::max)
+                / tolerance
+        })
+        .collect();
+    let steps: Vec<String> = distance.iter().map(|d| format!("{d:.2}")).collect();
+    println!(
+        "  median ratio rebuild / drag {:.1}x, worst ratio {:.1}x; largest distance of a drag \
+         step's result from the cold one, in units of the tolerance ({tolerance:.2e}): {}",
+        old_med / new_med,
+        old_worst / new_worst,
+        steps.join(" ")
+    );
+}
+
+fn main() {
+    bench("samba", (6, 14), 10);
+    bench("horse-gallop", (20, 28), 24);
+}
