@@ -156,6 +156,7 @@ TEST_P(ArapVsCgal, StaticKeyFrameEdit) {
   const meshseq::Sequence seq = make_sequence({&rest, &rest});
   meshseq_arap_options opts = meshseq::Arap::default_options();
   opts.tolerance = 1e-300;
+  opts.objective_tolerance = -1.0;  // the objective rule off too
   opts.max_iterations = n_iterations;
   meshseq_arap_stats stats = meshseq::make_arap_stats();
   const std::vector<double> ours = meshseq::static_deform(seq, 0, {}, edit.handles, edit.targets,
@@ -221,6 +222,7 @@ TEST_P(SrArapVsCgal, StaticKeyFrameEdit) {
   auto ours = [&](unsigned n, const meshseq_key_frame_options* method) {
     meshseq_arap_options opts = meshseq::Arap::default_options();
     opts.tolerance = 1e-300;
+    opts.objective_tolerance = -1.0;  // the objective rule off too
     opts.max_iterations = n;
     meshseq_arap_stats stats = meshseq::make_arap_stats();
     std::vector<double> p =
@@ -312,11 +314,13 @@ TEST(Smoke, CowThreeFramesEndToEnd) {
   meshseq_arap_options opts = meshseq::Arap::default_options();
   opts.max_iterations = 2;
   opts.tolerance = 1e-300;  // exactly 2 iterations
+  opts.objective_tolerance = -1.0;
   meshseq::Arap session(seq, opts);
   session.set_window(0, 2);
   session.add_key_frame_handles(1, edit.handles, edit.targets);
   // The callback runs after the initial guess (iteration 0) and after each
-  // iteration, like the history.
+  // iteration, like the history: first of the key frame's static edit, then
+  // of the space-time iteration.
   std::vector<std::size_t> seen;
   const meshseq_arap_stats stats = session.deform(
       [](void* ud, const meshseq_arap_progress* p) -> std::int32_t {
@@ -325,11 +329,25 @@ TEST(Smoke, CowThreeFramesEndToEnd) {
       },
       &seen);
   EXPECT_EQ(stats.iterations, 2u);
-  EXPECT_EQ(seen, (std::vector<std::size_t>{0, 1, 2}));
+  EXPECT_EQ(seen, (std::vector<std::size_t>{0, 1, 2, 0, 1, 2}));
+  EXPECT_EQ(stats.key_frame_iterations, 2u);
   const std::vector<double> result = session.positions();
   ASSERT_EQ(result.size(), n * 3);
   for (const double c : result) ASSERT_TRUE(std::isfinite(c));
   EXPECT_EQ(session.history().first.size(), 3u);
+  // Moving the targets reuses both factorisations.
+  std::vector<double> moved_targets = edit.targets;
+  for (std::size_t i = 1; i < moved_targets.size(); i += 3) moved_targets[i] += 0.01;
+  session.set_key_frame_targets(1, moved_targets);
+  const meshseq_arap_stats moved_stats = session.deform();
+  EXPECT_EQ(moved_stats.factor_seconds, 0.0);
+  EXPECT_THROW(session.set_key_frame_targets(0, moved_targets), meshseq::Error);
+  // Back to the first targets, cold (reset): the first result, bit for bit.
+  session.set_key_frame_targets(1, edit.targets);
+  session.reset();
+  const meshseq_arap_stats again = session.deform();
+  EXPECT_EQ(session.positions(), result);
+  EXPECT_EQ(again.iterations, 2u);
   // A cancelled run keeps the previous result and names the cancellation.
   meshseq::Arap moved_session = std::move(session);
   moved_session.add_key_frame_positions(1, {result.data() + 3 * V, 3 * V});

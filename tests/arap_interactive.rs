@@ -325,3 +325,85 @@ fn the_static_stage_reports_progress_and_can_be_cancelled() {
     assert_eq!(e.kind(), ErrorKind::Cancelled);
     assert_eq!(s.positions(), &result[..]);
 }
+
+/// The bar edit of `drag_session` on `seq` with all lengths times `scale`.
+fn scaled_edit(seq: &MeshSequence, scale: f64, options: ArapOptions) -> (Vec<Vec3>, f64) {
+    let positions = seq
+        .positions()
+        .iter()
+        .map(|p| p.map(|c| c * scale))
+        .collect();
+    let scaled = Arc::new(
+        seq.with_positions(positions, meshseq::SequenceOptions::default())
+            .unwrap(),
+    );
+    let mut s = drag_session(&scaled, options, (0, 6), 3, 1.0);
+    let st = s.deform(None).unwrap();
+    (s.positions().to_vec(), st.beta)
+}
+
+#[test]
+fn a_relative_beta_makes_an_edit_independent_of_the_length_unit() {
+    let seq = bar(7);
+    let diag = seq.bounding_box_diagonal();
+    let relative = ArapOptions {
+        beta_relative: Some(0.5),
+        anchor_window_ends: false,
+        ..ArapOptions::default()
+    };
+    let (metres, beta_m) = scaled_edit(&seq, 1.0, relative);
+    let (centimetres, beta_cm) = scaled_edit(&seq, 100.0, relative);
+    let l = seq.mean_edge_length() / seq.mean_frame_interval();
+    assert_eq!(beta_m, 0.5 * l * l);
+    assert!((beta_cm / beta_m - 1e4).abs() <= 1e-9 * 1e4, "{beta_cm} / {beta_m}");
+    let back: Vec<Vec3> = centimetres.iter().map(|p| p.map(|c| c / 100.0)).collect();
+    let d = max_distance(&metres, &back);
+    // The same absolute beta in both units: a different edit.
+    let absolute = ArapOptions {
+        beta: beta_m,
+        beta_relative: None,
+        ..relative
+    };
+    let (cm_absolute, _) = scaled_edit(&seq, 100.0, absolute);
+    let back_absolute: Vec<Vec3> = cm_absolute.iter().map(|p| p.map(|c| c / 100.0)).collect();
+    let d_absolute = max_distance(&metres, &back_absolute);
+    println!(
+        "beta {beta_m:.4e} (m), {beta_cm:.4e} (cm): results {:.2e} of the diagonal apart; \
+         with the same absolute beta {:.2e}",
+        d / diag,
+        d_absolute / diag
+    );
+    assert!(d <= 1e-9 * diag, "{d:e}");
+    assert!(d_absolute > 1e-3 * diag, "{d_absolute:e}");
+}
+
+#[test]
+fn a_relative_beta_operator_equals_the_operator_of_the_resolved_beta() {
+    use meshseq::{Laplacian, LaplacianOptions};
+    let seq = bar(4);
+    let relative = LaplacianOptions {
+        beta_relative: Some(2.0),
+        ..LaplacianOptions::default()
+    };
+    let lap = Laplacian::new(seq.clone(), &relative).unwrap();
+    let l = seq.mean_edge_length() / seq.mean_frame_interval();
+    assert_eq!(lap.options().beta, 2.0 * l * l);
+    let explicit = Laplacian::new(
+        seq.clone(),
+        &LaplacianOptions {
+            beta: 2.0 * l * l,
+            ..LaplacianOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(lap.stiffness().values(), explicit.stiffness().values());
+    for bad in [0.0, -1.0, f64::NAN] {
+        let o = LaplacianOptions {
+            beta_relative: Some(bad),
+            ..LaplacianOptions::default()
+        };
+        let e = Laplacian::new(seq.clone(), &o).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::InvalidArgument);
+        assert!(e.message().contains("relative beta"), "{}", e.message());
+    }
+}
