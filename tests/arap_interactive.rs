@@ -355,7 +355,10 @@ fn a_relative_beta_makes_an_edit_independent_of_the_length_unit() {
     let (centimetres, beta_cm) = scaled_edit(&seq, 100.0, relative);
     let l = seq.mean_edge_length() / seq.mean_frame_interval();
     assert_eq!(beta_m, 0.5 * l * l);
-    assert!((beta_cm / beta_m - 1e4).abs() <= 1e-9 * 1e4, "{beta_cm} / {beta_m}");
+    assert!(
+        (beta_cm / beta_m - 1e4).abs() <= 1e-9 * 1e4,
+        "{beta_cm} / {beta_m}"
+    );
     let back: Vec<Vec3> = centimetres.iter().map(|p| p.map(|c| c / 100.0)).collect();
     let d = max_distance(&metres, &back);
     // The same absolute beta in both units: a different edit.
