@@ -33,6 +33,11 @@
 #define MESHSEQ_VERSION_PATCH 0
 
 /**
+ * meshseq_set_num_threads() accepts at most this many threads per core.
+ */
+#define MESHSEQ_MAX_THREADS_PER_CORE 4
+
+/**
  * ABI version of this header: compare with meshseq_abi_version() at start-up.
  * It is also the shared library's SONAME suffix (libmeshseq.so.N).
  */
@@ -628,6 +633,13 @@ typedef struct meshseq_sequence_options {
 #define MESHSEQ_ERR_QUADRATURE_NOT_CONVERGED 40
 
 /**
+ * A result (energy, residual, position, solution) is not finite: the input's scale overflows
+ * double precision (e.g. squared lengths of coordinates near 1e160), or an iterative kernel
+ * failed within its bound; the message names the quantity. Nothing was written.
+ */
+#define MESHSEQ_ERR_NON_FINITE_RESULT 41
+
+/**
  * A system matrix is singular or indefinite.
  */
 #define MESHSEQ_ERR_NOT_POSITIVE_DEFINITE 50
@@ -656,6 +668,12 @@ typedef struct meshseq_sequence_options {
  * The frame files of a sequence disagree (vertex count or faces).
  */
 #define MESHSEQ_ERR_FRAME_MISMATCH 72
+
+/**
+ * The handle is inside another call (re-entered from its own progress callback, or used from a
+ * second thread against the threading rules); nothing was done and the handle is unchanged.
+ */
+#define MESHSEQ_ERR_BUSY 80
 
 #ifdef __cplusplus
 extern "C" {
@@ -712,9 +730,11 @@ meshseq_status meshseq_last_error_copy(char *buf,
  * ARAP); 0 means one per core. Results never depend on it. Thread-safe;
  * calls already running keep their pool.
  *
- * @param n Number of worker threads, or 0 for one per core.
- * @return MESHSEQ_OK or MESHSEQ_ERR_INTERNAL (the threads could not be started; the previous pool
- *         stays in use).
+ * @param n Number of worker threads, 0 for one per core; at most MESHSEQ_MAX_THREADS_PER_CORE
+ *          times the number of cores (the available parallelism).
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (n above the cap, which the message gives;
+ *         the previous pool stays in use) or MESHSEQ_ERR_INTERNAL (the threads could not be
+ *         started; the previous pool stays in use).
  */
 meshseq_status meshseq_set_num_threads(size_t n);
 
@@ -776,7 +796,9 @@ meshseq_status meshseq_arap_new_with_laplacian(const struct meshseq_laplacian *l
  * Releases a session. NULL is a no-op.
  *
  * @param session The session to release (owned by the caller until now), or NULL. It must not be
- *                inside a call (e.g. from its own progress callback); it is invalid afterwards.
+ *                inside a call (e.g. from its own progress callback): such a free is refused,
+ *                the session stays alive and the last error says MESHSEQ_ERR_BUSY. It is
+ *                invalid afterwards.
  */
 void meshseq_arap_free(struct meshseq_arap *session);
 
@@ -789,7 +811,7 @@ void meshseq_arap_free(struct meshseq_arap *session);
  * @param opts    The new options (copied into the session). Must not be NULL.
  * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (a bad option or struct_size, or beta or the
  *         weighting changed; named; nothing changed), MESHSEQ_ERR_NULL_ARGUMENT (`session` or
- *         `opts`), MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+ *         `opts`), MESHSEQ_ERR_POISONED, MESHSEQ_ERR_BUSY or MESHSEQ_ERR_INTERNAL.
  */
 meshseq_status meshseq_arap_set_options(struct meshseq_arap *session,
                                         const struct meshseq_arap_options *opts);
@@ -805,7 +827,7 @@ meshseq_status meshseq_arap_set_options(struct meshseq_arap *session,
  * @param n_vertices Their number, >= 1 (ignored when `vertices` is NULL).
  * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (an empty ROI, a repeated or out-of-range
  *         vertex, named; nothing changed), MESHSEQ_ERR_NULL_ARGUMENT (`session`),
- *         MESHSEQ_ERR_SIZE_OVERFLOW (n_vertices), MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+ *         MESHSEQ_ERR_SIZE_OVERFLOW (n_vertices), MESHSEQ_ERR_POISONED, MESHSEQ_ERR_BUSY or MESHSEQ_ERR_INTERNAL.
  */
 meshseq_status meshseq_arap_set_region_of_interest(struct meshseq_arap *session,
                                                    const uint32_t *vertices,
@@ -820,7 +842,7 @@ meshseq_status meshseq_arap_set_region_of_interest(struct meshseq_arap *session,
  * @param k0      First frame of the window.
  * @param k1      Last frame of the window, k0 <= k1 < K.
  * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (k0 > k1 or k1 >= K; nothing changed),
- *         MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+ *         MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED, MESHSEQ_ERR_BUSY or MESHSEQ_ERR_INTERNAL.
  */
 meshseq_status meshseq_arap_set_window(struct meshseq_arap *session,
                                        size_t k0,
@@ -835,13 +857,14 @@ meshseq_status meshseq_arap_set_window(struct meshseq_arap *session,
  *                  progress callback). Must not be NULL.
  * @param frame     Frame index < K (inside the window at deform time).
  * @param vertices  #n_handles distinct uint32_t ROI vertex indices (< V), copied. Must not be
- *                  NULL. Distinctness and ROI membership are checked by meshseq_arap_deform().
+ *                  NULL. ROI membership is checked by meshseq_arap_deform().
  * @param targets   #n_handles*3 finite doubles `[handle][xyz]`, the target positions, copied. Must
  *                  not be NULL.
  * @param n_handles Number of handles (>= 1).
- * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (frame >= K, a vertex >= V or a non-finite
- *         target; named; nothing changed), MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_SIZE_OVERFLOW
- *         (n_handles), MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (frame >= K, n_handles = 0, a vertex >= V, a
+ *         non-finite target or a vertex given twice; the handle named; nothing changed),
+ *         MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_SIZE_OVERFLOW
+ *         (n_handles), MESHSEQ_ERR_POISONED, MESHSEQ_ERR_BUSY or MESHSEQ_ERR_INTERNAL.
  */
 meshseq_status meshseq_arap_add_key_frame_handles(struct meshseq_arap *session,
                                                   size_t frame,
@@ -857,7 +880,7 @@ meshseq_status meshseq_arap_add_key_frame_handles(struct meshseq_arap *session,
  *                  progress callback). Must not be NULL.
  * @param frame     Frame index < K (inside the window at deform time).
  * @param vertices  #n_handles distinct uint32_t ROI vertex indices (< V), copied. Must not be
- *                  NULL. Distinctness and ROI membership are checked by meshseq_arap_deform().
+ *                  NULL. ROI membership is checked by meshseq_arap_deform().
  * @param targets   #n_handles*3 finite doubles `[handle][xyz]`, the target positions, copied. Must
  *                  not be NULL.
  * @param n_handles Number of handles (>= 1).
@@ -882,7 +905,7 @@ meshseq_status meshseq_arap_add_key_frame_handles_ex(struct meshseq_arap *sessio
  * @param positions #V*3 finite doubles `[vertex][xyz]` (copied: the caller may free them on
  *                  return); those of vertices outside the ROI are ignored. Must not be NULL.
  * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (frame >= K or a non-finite position; named;
- *         nothing changed), MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or
+ *         nothing changed), MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED, MESHSEQ_ERR_BUSY or
  *         MESHSEQ_ERR_INTERNAL.
  */
 meshseq_status meshseq_arap_add_key_frame_positions_f64(struct meshseq_arap *session,
@@ -908,7 +931,7 @@ meshseq_status meshseq_arap_add_key_frame_positions_f32(struct meshseq_arap *ses
  *
  * @param session The session (changed: its key frames; one thread at a time, not from its own
  *                progress callback). Must not be NULL.
- * @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+ * @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED, MESHSEQ_ERR_BUSY or MESHSEQ_ERR_INTERNAL.
  */
 meshseq_status meshseq_arap_clear_key_frames(struct meshseq_arap *session);
 
@@ -918,7 +941,7 @@ meshseq_status meshseq_arap_clear_key_frames(struct meshseq_arap *session);
  *
  * @param session The session (changed: its result and history; one thread at a time, not from its
  *                own progress callback). Must not be NULL.
- * @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+ * @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED, MESHSEQ_ERR_BUSY or MESHSEQ_ERR_INTERNAL.
  */
 meshseq_status meshseq_arap_reset(struct meshseq_arap *session);
 
@@ -926,20 +949,23 @@ meshseq_status meshseq_arap_reset(struct meshseq_arap *session);
  * Runs the edit: static key-frame edits, (re)factorisation when the ROI,
  * window, key frames or anchors changed, then local/global iterations until
  * the tolerance or the iteration limit (reaching the limit is not an error:
- * `stats->converged` is then 0). With no key frame the result is the rest sequence.
+ * `stats->converged` is then 0). At least one key frame is needed.
  *
  * @param session   The session (changed: its result, history and cached factorisation; one thread
  *                  at a time). Must not be NULL. On failure its result and history are unchanged.
  * @param progress  Called after the initial guess (iteration 0) and after every iteration, or
  *                  NULL. Called sequentially, on the calling thread or on one of the library's
- *                  worker threads; it must not call functions on this session, nor unwind.
+ *                  worker threads; it must not unwind. Calls it makes on this session return
+ *                  MESHSEQ_ERR_BUSY (nothing changed); other handles may be used.
  * @param user_data Passed to `progress` as is; never dereferenced by the library. May be NULL.
  * @param stats     Out (may be NULL): what the run did; its struct_size must be set by the caller
  *                  (fields beyond it are not written). Written only on success.
  * @return MESHSEQ_OK; MESHSEQ_ERR_CANCELLED (the callback asked; the previous result is kept);
  *         MESHSEQ_ERR_UNANCHORED (nothing anchors part of the region);
- *         MESHSEQ_ERR_INVALID_ARGUMENT (a key frame outside the window, a handle outside the ROI
- *         or repeated, a bad stats->struct_size; named); MESHSEQ_ERR_NOT_POSITIVE_DEFINITE
+ *         MESHSEQ_ERR_INVALID_ARGUMENT (no key frame, a key frame outside the window, a handle
+ *         outside the ROI, a bad stats->struct_size; named); MESHSEQ_ERR_NON_FINITE_RESULT (the
+ *         energy, residual or a position overflowed; nothing changed);
+ *         MESHSEQ_ERR_NOT_POSITIVE_DEFINITE
  *         (factorisation); MESHSEQ_ERR_OUT_OF_MEMORY; MESHSEQ_ERR_NULL_ARGUMENT;
  *         MESHSEQ_ERR_POISONED; MESHSEQ_ERR_INTERNAL.
  */
@@ -960,7 +986,7 @@ meshseq_status meshseq_arap_deform(struct meshseq_arap *session,
  * @param count     Out (may be NULL): the number of values (0 before the first deformation and
  *                  after meshseq_arap_reset()); written also on MESHSEQ_ERR_BUFFER_TOO_SMALL.
  * @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL (nothing written but `count`),
- *         MESHSEQ_ERR_NULL_ARGUMENT (`session`), MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+ *         MESHSEQ_ERR_NULL_ARGUMENT (`session`), MESHSEQ_ERR_POISONED, MESHSEQ_ERR_BUSY or MESHSEQ_ERR_INTERNAL.
  */
 meshseq_status meshseq_arap_history(const struct meshseq_arap *session,
                                     double *energy,
@@ -977,7 +1003,7 @@ meshseq_status meshseq_arap_history(const struct meshseq_arap *session,
  *                 NULL.
  * @param capacity Number of doubles `out` holds (>= K*V*3).
  * @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL, MESHSEQ_ERR_NULL_ARGUMENT,
- *         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL; on failure nothing is written.
+ *         MESHSEQ_ERR_POISONED, MESHSEQ_ERR_BUSY or MESHSEQ_ERR_INTERNAL; on failure nothing is written.
  */
 meshseq_status meshseq_arap_positions_f64(const struct meshseq_arap *session,
                                           double *out,
@@ -1022,7 +1048,8 @@ meshseq_status meshseq_arap_positions_f32(const struct meshseq_arap *session,
  *                  what the run did. Written only on success.
  * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (frame >= K, a bad `opts` or stats struct_size,
  *         an empty, repeated or out-of-range ROI vertex, a handle outside the ROI or repeated, a
- *         non-finite target; named), MESHSEQ_ERR_BUFFER_TOO_SMALL, MESHSEQ_ERR_UNANCHORED,
+ *         non-finite target, n_handles = 0; named), MESHSEQ_ERR_NON_FINITE_RESULT (the energy,
+ *         residual or a position overflowed), MESHSEQ_ERR_BUFFER_TOO_SMALL, MESHSEQ_ERR_UNANCHORED,
  *         MESHSEQ_ERR_NOT_POSITIVE_DEFINITE, MESHSEQ_ERR_SIZE_OVERFLOW, MESHSEQ_ERR_OUT_OF_MEMORY,
  *         MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED (the sequence) or MESHSEQ_ERR_INTERNAL;
  *         on failure nothing is written.

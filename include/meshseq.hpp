@@ -29,6 +29,8 @@ public:
           status_(status), detail_(message) {}
     /// The MESHSEQ_ERR_* code.
     meshseq_status status() const noexcept { return status_; }
+    /// Whether the handle was inside another call (MESHSEQ_ERR_BUSY): nothing was done.
+    bool busy() const noexcept { return status_ == MESHSEQ_ERR_BUSY; }
     /// The detail message alone (which face, which frame, which argument).
     const std::string &detail() const noexcept { return detail_; }
 
@@ -469,7 +471,9 @@ public:
     void clear_key_frames() { check(meshseq_arap_clear_key_frames(get())); }
     void reset() { check(meshseq_arap_reset(get())); }
 
-    /// Runs the edit (the callback must not throw).
+    /// Runs the edit (the callback must not throw). Calls on this session from the callback, or
+    /// from another thread meanwhile, throw Error with status() == MESHSEQ_ERR_BUSY and change
+    /// nothing.
     meshseq_arap_stats deform(meshseq_progress_fn progress = nullptr, void *user_data = nullptr) {
         meshseq_arap_stats stats = make_arap_stats();
         check(meshseq_arap_deform(get(), progress, user_data, &stats));

@@ -57,6 +57,9 @@ pub enum ErrorKind {
     Cancelled,
     /// A region that nothing anchors (its solve would be singular).
     Unanchored,
+    /// A result (energy, residual, position) is not finite: the input's
+    /// scale overflows the arithmetic, or an iterative kernel failed.
+    NonFiniteResult,
 }
 
 /// An error with a message naming the culprit, and for [`ErrorKind::Io`]

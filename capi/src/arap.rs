@@ -2,7 +2,7 @@
 
 use std::ffi::c_void;
 
-use crate::boundary::{Handle, Opaque, OpaqueMut, call, call_on, call_on_mut, null};
+use crate::boundary::{Handle, Opaque, call, call_on, call_on_mut, null};
 use crate::error::{Error, Result, checked_mul};
 use crate::key_frame::meshseq_key_frame_options;
 use crate::laplacian::{MESHSEQ_WEIGHTING_DEC, meshseq_laplacian, weighting};
@@ -246,12 +246,6 @@ impl Opaque for meshseq_arap {
     }
 }
 
-impl OpaqueMut for meshseq_arap {
-    fn handle_mut(&mut self) -> &mut Handle<ArapState> {
-        &mut self.inner
-    }
-}
-
 fn boxed(session: ArapSession) -> *mut meshseq_arap {
     Box::into_raw(Box::new(meshseq_arap {
         inner: Handle::new(ArapState {
@@ -334,12 +328,13 @@ pub extern "C" fn meshseq_arap_new_with_laplacian(
 /// Releases a session. NULL is a no-op.
 ///
 /// @param session The session to release (owned by the caller until now), or NULL. It must not be
-///                inside a call (e.g. from its own progress callback); it is invalid afterwards.
+///                inside a call (e.g. from its own progress callback): such a free is refused,
+///                the session stays alive and the last error says MESHSEQ_ERR_BUSY. It is
+///                invalid afterwards.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_free(session: *mut meshseq_arap) {
     let _ = call("meshseq_arap_free", || {
-        raw::free(session);
-        Ok(())
+        crate::boundary::free_handle("meshseq_arap_free", session)
     });
 }
 
@@ -351,7 +346,7 @@ pub extern "C" fn meshseq_arap_free(session: *mut meshseq_arap) {
 /// @param opts    The new options (copied into the session). Must not be NULL.
 /// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (a bad option or struct_size, or beta or the
 ///         weighting changed; named; nothing changed), MESHSEQ_ERR_NULL_ARGUMENT (`session` or
-///         `opts`), MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+///         `opts`), MESHSEQ_ERR_POISONED, MESHSEQ_ERR_BUSY or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_set_options(
     session: *mut meshseq_arap,
@@ -376,7 +371,7 @@ pub extern "C" fn meshseq_arap_set_options(
 /// @param n_vertices Their number, >= 1 (ignored when `vertices` is NULL).
 /// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (an empty ROI, a repeated or out-of-range
 ///         vertex, named; nothing changed), MESHSEQ_ERR_NULL_ARGUMENT (`session`),
-///         MESHSEQ_ERR_SIZE_OVERFLOW (n_vertices), MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+///         MESHSEQ_ERR_SIZE_OVERFLOW (n_vertices), MESHSEQ_ERR_POISONED, MESHSEQ_ERR_BUSY or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_set_region_of_interest(
     session: *mut meshseq_arap,
@@ -401,7 +396,7 @@ pub extern "C" fn meshseq_arap_set_region_of_interest(
 /// @param k0      First frame of the window.
 /// @param k1      Last frame of the window, k0 <= k1 < K.
 /// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (k0 > k1 or k1 >= K; nothing changed),
-///         MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+///         MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED, MESHSEQ_ERR_BUSY or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_set_window(
     session: *mut meshseq_arap,
@@ -421,13 +416,14 @@ pub extern "C" fn meshseq_arap_set_window(
 ///                  progress callback). Must not be NULL.
 /// @param frame     Frame index < K (inside the window at deform time).
 /// @param vertices  #n_handles distinct uint32_t ROI vertex indices (< V), copied. Must not be
-///                  NULL. Distinctness and ROI membership are checked by meshseq_arap_deform().
+///                  NULL. ROI membership is checked by meshseq_arap_deform().
 /// @param targets   #n_handles*3 finite doubles `[handle][xyz]`, the target positions, copied. Must
 ///                  not be NULL.
 /// @param n_handles Number of handles (>= 1).
-/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (frame >= K, a vertex >= V or a non-finite
-///         target; named; nothing changed), MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_SIZE_OVERFLOW
-///         (n_handles), MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (frame >= K, n_handles = 0, a vertex >= V, a
+///         non-finite target or a vertex given twice; the handle named; nothing changed),
+///         MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_SIZE_OVERFLOW
+///         (n_handles), MESHSEQ_ERR_POISONED, MESHSEQ_ERR_BUSY or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_add_key_frame_handles(
     session: *mut meshseq_arap,
@@ -448,7 +444,7 @@ pub extern "C" fn meshseq_arap_add_key_frame_handles(
 ///                  progress callback). Must not be NULL.
 /// @param frame     Frame index < K (inside the window at deform time).
 /// @param vertices  #n_handles distinct uint32_t ROI vertex indices (< V), copied. Must not be
-///                  NULL. Distinctness and ROI membership are checked by meshseq_arap_deform().
+///                  NULL. ROI membership is checked by meshseq_arap_deform().
 /// @param targets   #n_handles*3 finite doubles `[handle][xyz]`, the target positions, copied. Must
 ///                  not be NULL.
 /// @param n_handles Number of handles (>= 1).
@@ -520,7 +516,7 @@ fn whole_frame<T: Copy + Into<f64>>(
 /// @param positions #V*3 finite doubles `[vertex][xyz]` (copied: the caller may free them on
 ///                  return); those of vertices outside the ROI are ignored. Must not be NULL.
 /// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (frame >= K or a non-finite position; named;
-///         nothing changed), MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or
+///         nothing changed), MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED, MESHSEQ_ERR_BUSY or
 ///         MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_add_key_frame_positions_f64(
@@ -556,7 +552,7 @@ pub extern "C" fn meshseq_arap_add_key_frame_positions_f32(
 ///
 /// @param session The session (changed: its key frames; one thread at a time, not from its own
 ///                progress callback). Must not be NULL.
-/// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED, MESHSEQ_ERR_BUSY or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_clear_key_frames(session: *mut meshseq_arap) -> meshseq_status {
     call_on_mut("meshseq_arap_clear_key_frames", session, |s| {
@@ -570,7 +566,7 @@ pub extern "C" fn meshseq_arap_clear_key_frames(session: *mut meshseq_arap) -> m
 ///
 /// @param session The session (changed: its result and history; one thread at a time, not from its
 ///                own progress callback). Must not be NULL.
-/// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+/// @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED, MESHSEQ_ERR_BUSY or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_reset(session: *mut meshseq_arap) -> meshseq_status {
     call_on_mut("meshseq_arap_reset", session, |s| {
@@ -600,20 +596,23 @@ fn stats_out(st: &ArapStats, struct_size: usize) -> meshseq_arap_stats {
 /// Runs the edit: static key-frame edits, (re)factorisation when the ROI,
 /// window, key frames or anchors changed, then local/global iterations until
 /// the tolerance or the iteration limit (reaching the limit is not an error:
-/// `stats->converged` is then 0). With no key frame the result is the rest sequence.
+/// `stats->converged` is then 0). At least one key frame is needed.
 ///
 /// @param session   The session (changed: its result, history and cached factorisation; one thread
 ///                  at a time). Must not be NULL. On failure its result and history are unchanged.
 /// @param progress  Called after the initial guess (iteration 0) and after every iteration, or
 ///                  NULL. Called sequentially, on the calling thread or on one of the library's
-///                  worker threads; it must not call functions on this session, nor unwind.
+///                  worker threads; it must not unwind. Calls it makes on this session return
+///                  MESHSEQ_ERR_BUSY (nothing changed); other handles may be used.
 /// @param user_data Passed to `progress` as is; never dereferenced by the library. May be NULL.
 /// @param stats     Out (may be NULL): what the run did; its struct_size must be set by the caller
 ///                  (fields beyond it are not written). Written only on success.
 /// @return MESHSEQ_OK; MESHSEQ_ERR_CANCELLED (the callback asked; the previous result is kept);
 ///         MESHSEQ_ERR_UNANCHORED (nothing anchors part of the region);
-///         MESHSEQ_ERR_INVALID_ARGUMENT (a key frame outside the window, a handle outside the ROI
-///         or repeated, a bad stats->struct_size; named); MESHSEQ_ERR_NOT_POSITIVE_DEFINITE
+///         MESHSEQ_ERR_INVALID_ARGUMENT (no key frame, a key frame outside the window, a handle
+///         outside the ROI, a bad stats->struct_size; named); MESHSEQ_ERR_NON_FINITE_RESULT (the
+///         energy, residual or a position overflowed; nothing changed);
+///         MESHSEQ_ERR_NOT_POSITIVE_DEFINITE
 ///         (factorisation); MESHSEQ_ERR_OUT_OF_MEMORY; MESHSEQ_ERR_NULL_ARGUMENT;
 ///         MESHSEQ_ERR_POISONED; MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
@@ -625,6 +624,11 @@ pub extern "C" fn meshseq_arap_deform(
 ) -> meshseq_status {
     call_on_mut("meshseq_arap_deform", session, |s| {
         let struct_size = raw::output_size(stats, "stats")?;
+        if s.session.key_frames().is_empty() {
+            return Err(Error::invalid_argument(
+                "no key frame: add one (handles or a whole frame) before deforming",
+            ));
+        }
         let user = UserData(user_data);
         let mut forward = move |p: Progress| -> bool {
             let Some(f) = progress else { return true };
@@ -661,7 +665,7 @@ pub extern "C" fn meshseq_arap_deform(
 /// @param count     Out (may be NULL): the number of values (0 before the first deformation and
 ///                  after meshseq_arap_reset()); written also on MESHSEQ_ERR_BUFFER_TOO_SMALL.
 /// @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL (nothing written but `count`),
-///         MESHSEQ_ERR_NULL_ARGUMENT (`session`), MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
+///         MESHSEQ_ERR_NULL_ARGUMENT (`session`), MESHSEQ_ERR_POISONED, MESHSEQ_ERR_BUSY or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_history(
     session: *const meshseq_arap,
@@ -694,7 +698,7 @@ pub extern "C" fn meshseq_arap_history(
 ///                 NULL.
 /// @param capacity Number of doubles `out` holds (>= K*V*3).
 /// @return MESHSEQ_OK, MESHSEQ_ERR_BUFFER_TOO_SMALL, MESHSEQ_ERR_NULL_ARGUMENT,
-///         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL; on failure nothing is written.
+///         MESHSEQ_ERR_POISONED, MESHSEQ_ERR_BUSY or MESHSEQ_ERR_INTERNAL; on failure nothing is written.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_positions_f64(
     session: *const meshseq_arap,
@@ -749,7 +753,8 @@ pub extern "C" fn meshseq_arap_positions_f32(
 ///                  what the run did. Written only on success.
 /// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (frame >= K, a bad `opts` or stats struct_size,
 ///         an empty, repeated or out-of-range ROI vertex, a handle outside the ROI or repeated, a
-///         non-finite target; named), MESHSEQ_ERR_BUFFER_TOO_SMALL, MESHSEQ_ERR_UNANCHORED,
+///         non-finite target, n_handles = 0; named), MESHSEQ_ERR_NON_FINITE_RESULT (the energy,
+///         residual or a position overflowed), MESHSEQ_ERR_BUFFER_TOO_SMALL, MESHSEQ_ERR_UNANCHORED,
 ///         MESHSEQ_ERR_NOT_POSITIVE_DEFINITE, MESHSEQ_ERR_SIZE_OVERFLOW, MESHSEQ_ERR_OUT_OF_MEMORY,
 ///         MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED (the sequence) or MESHSEQ_ERR_INTERNAL;
 ///         on failure nothing is written.

@@ -311,8 +311,7 @@ pub extern "C" fn meshseq_factor_refactor(
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_factor_free(factor: *mut meshseq_factor) {
     let _ = call("meshseq_factor_free", || {
-        raw::free(factor);
-        Ok(())
+        crate::boundary::free_handle("meshseq_factor_free", factor)
     });
 }
 

@@ -299,8 +299,7 @@ pub extern "C" fn meshseq_laplacian_new(
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_laplacian_free(laplacian: *mut meshseq_laplacian) {
     let _ = call("meshseq_laplacian_free", || {
-        raw::free(laplacian);
-        Ok(())
+        crate::boundary::free_handle("meshseq_laplacian_free", laplacian)
     });
 }
 

@@ -44,6 +44,8 @@ pub const MESHSEQ_VERSION_MAJOR: u32 = 0;
 pub const MESHSEQ_VERSION_MINOR: u32 = 1;
 /// Patch version of this header.
 pub const MESHSEQ_VERSION_PATCH: u32 = 0;
+/// meshseq_set_num_threads() accepts at most this many threads per core.
+pub const MESHSEQ_MAX_THREADS_PER_CORE: usize = 4;
 /// ABI version of this header: compare with meshseq_abi_version() at start-up.
 /// It is also the shared library's SONAME suffix (libmeshseq.so.N).
 pub const MESHSEQ_ABI_VERSION: u32 = 1;
@@ -114,9 +116,11 @@ pub extern "C" fn meshseq_last_error_copy(
 /// ARAP); 0 means one per core. Results never depend on it. Thread-safe;
 /// calls already running keep their pool.
 ///
-/// @param n Number of worker threads, or 0 for one per core.
-/// @return MESHSEQ_OK or MESHSEQ_ERR_INTERNAL (the threads could not be started; the previous pool
-///         stays in use).
+/// @param n Number of worker threads, 0 for one per core; at most MESHSEQ_MAX_THREADS_PER_CORE
+///          times the number of cores (the available parallelism).
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (n above the cap, which the message gives;
+///         the previous pool stays in use) or MESHSEQ_ERR_INTERNAL (the threads could not be
+///         started; the previous pool stays in use).
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_set_num_threads(n: usize) -> meshseq_status {
     call("meshseq_set_num_threads", || threads::set_num_threads(n))

@@ -299,8 +299,7 @@ pub extern "C" fn meshseq_sequence_read_obj_dir(
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_sequence_free(sequence: *mut meshseq_sequence) {
     let _ = call("meshseq_sequence_free", || {
-        raw::free(sequence);
-        Ok(())
+        crate::boundary::free_handle("meshseq_sequence_free", sequence)
     });
 }
 

@@ -50,6 +50,10 @@ pub const MESHSEQ_ERR_ZERO_AREA_TRIANGLE: meshseq_status = 29;
 pub const MESHSEQ_ERR_COLLAPSING_TRIANGLE: meshseq_status = 30;
 /// A time integral did not converge within the quadrature depth limit.
 pub const MESHSEQ_ERR_QUADRATURE_NOT_CONVERGED: meshseq_status = 40;
+/// A result (energy, residual, position, solution) is not finite: the input's scale overflows
+/// double precision (e.g. squared lengths of coordinates near 1e160), or an iterative kernel
+/// failed within its bound; the message names the quantity. Nothing was written.
+pub const MESHSEQ_ERR_NON_FINITE_RESULT: meshseq_status = 41;
 /// A system matrix is singular or indefinite.
 pub const MESHSEQ_ERR_NOT_POSITIVE_DEFINITE: meshseq_status = 50;
 /// Nothing anchors a region of an editing session (its solve would be singular).
@@ -62,6 +66,9 @@ pub const MESHSEQ_ERR_IO: meshseq_status = 70;
 pub const MESHSEQ_ERR_PARSE: meshseq_status = 71;
 /// The frame files of a sequence disagree (vertex count or faces).
 pub const MESHSEQ_ERR_FRAME_MISMATCH: meshseq_status = 72;
+/// The handle is inside another call (re-entered from its own progress callback, or used from a
+/// second thread against the threading rules); nothing was done and the handle is unchanged.
+pub const MESHSEQ_ERR_BUSY: meshseq_status = 80;
 
 /// The status code of an error kind.
 pub(crate) fn status_of(kind: ErrorKind) -> meshseq_status {
@@ -90,6 +97,7 @@ pub(crate) fn status_of(kind: ErrorKind) -> meshseq_status {
         K::FrameMismatch => MESHSEQ_ERR_FRAME_MISMATCH,
         K::Cancelled => MESHSEQ_ERR_CANCELLED,
         K::Unanchored => MESHSEQ_ERR_UNANCHORED,
+        K::NonFiniteResult => MESHSEQ_ERR_NON_FINITE_RESULT,
         // Every kind of the library has its code above; a kind added without
         // one is a bug, reported as such rather than as a wrong code.
         _ => MESHSEQ_ERR_INTERNAL,
@@ -120,12 +128,14 @@ pub(crate) fn describe(status: meshseq_status) -> &'static str {
         MESHSEQ_ERR_ZERO_AREA_TRIANGLE => "zero-area triangle\0",
         MESHSEQ_ERR_COLLAPSING_TRIANGLE => "triangle collapses between frames\0",
         MESHSEQ_ERR_QUADRATURE_NOT_CONVERGED => "time quadrature did not converge\0",
+        MESHSEQ_ERR_NON_FINITE_RESULT => "result not finite\0",
         MESHSEQ_ERR_NOT_POSITIVE_DEFINITE => "matrix not positive definite\0",
         MESHSEQ_ERR_UNANCHORED => "region not anchored\0",
         MESHSEQ_ERR_CANCELLED => "cancelled\0",
         MESHSEQ_ERR_IO => "i/o error\0",
         MESHSEQ_ERR_PARSE => "malformed file\0",
         MESHSEQ_ERR_FRAME_MISMATCH => "frames disagree\0",
+        MESHSEQ_ERR_BUSY => "handle busy: another call on it is running\0",
         _ => "unknown status code\0",
     }
 }

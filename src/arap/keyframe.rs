@@ -267,6 +267,7 @@ impl FrameEditor {
             rotation_smoothness: self.smoothness.as_ref(),
         };
         let (x, mut stats) = solve(&self.prepared, &input, progress)?;
+        stats.check_finite(&x, "static ARAP")?;
         stats.kappa = self.prepared.kappa();
         let mut out = self.rest.clone();
         for (&i, p) in self.region.vertices.iter().zip(x) {
@@ -278,8 +279,19 @@ impl FrameEditor {
 
 /// `is_handle[r]` per ROI vertex; errors for handles outside the ROI or repeated.
 fn handle_flags(region: &Region, handles: &[u32]) -> Result<Vec<bool>> {
+    if handles.is_empty() {
+        return Err(Error::invalid_argument(
+            "no handles: a static edit needs at least one handle vertex",
+        ));
+    }
     let mut is_handle = vec![false; region.len()];
     for &h in handles {
+        if h as usize >= region.local.len() {
+            return Err(Error::invalid_argument(format!(
+                "handle vertex {h} is out of range (V = {})",
+                region.local.len()
+            )));
+        }
         if !region.contains(h as usize) {
             return Err(Error::invalid_argument(format!(
                 "handle vertex {h} is not in the region of interest"

@@ -1,6 +1,8 @@
 //! What the ARAP iterations report: to the progress callback after every
 //! iteration, and as the statistics of a finished run.
 
+use crate::error::{Error, ErrorKind, Result};
+
 /// Reported to the progress callback after every iteration (the initial
 /// guess is iteration 0); returning `false` from the callback cancels.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,4 +50,39 @@ pub struct ArapStats {
     pub global_seconds: f64,
     /// Seconds in static key-frame edits (their own factorisations included).
     pub key_frame_seconds: f64,
+}
+
+impl ArapStats {
+    /// Errors ([`ErrorKind::NonFiniteResult`], naming the quantity) when the
+    /// final energy, objective or constraint residual, the time drift, or one
+    /// of the result `points` is not finite. `what` names the edit.
+    pub(crate) fn check_finite<const D: usize>(
+        &self,
+        points: &[[f64; D]],
+        what: &str,
+    ) -> Result<()> {
+        let last = |v: &[f64]| v.last().copied().unwrap_or(0.0);
+        let quantities = [
+            ("energy", last(&self.energy)),
+            ("objective", last(&self.objective)),
+            ("constraint residual", self.constraint_residual),
+            ("time drift", self.max_time_drift),
+        ];
+        let culprit = match quantities.iter().find(|(_, x)| !x.is_finite()) {
+            Some((name, x)) => format!("its {name} is {x}"),
+            None => match points.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
+                Some(i) => format!("point {i} of the solved region is {:?}", points[i]),
+                None => return Ok(()),
+            },
+        };
+        Err(Error::new(
+            ErrorKind::NonFiniteResult,
+            format!(
+                "{what}: the result is not finite ({culprit}, after {} iterations): the \
+                 coordinates or targets are too large for their squared lengths to be \
+                 represented in double precision, or a rotation fit failed; nothing was changed",
+                self.iterations
+            ),
+        ))
+    }
 }

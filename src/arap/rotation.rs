@@ -22,6 +22,14 @@
 //! case. Only rank `<= N-2`, where the best rotation is not unique, or a
 //! Jacobi run that fails to converge falls back to nalgebra's SVD.
 //!
+//! Every fit is bounded: the covariance is first brought to a unit scale by
+//! a power of two (exact; the best rotation of `c S` is that of `S` for any
+//! `c > 0`), so that neither Jacobi nor the fallback squares entries into
+//! overflow, and the fallback SVD has an iteration limit. A covariance that
+//! is not finite, or a fallback that does not converge, gives a matrix of NaN:
+//! the solver's result is then not finite, which the callers report as an
+//! error ([`ErrorKind::NonFiniteResult`](crate::ErrorKind)), never as a result.
+//!
 //! Everything is sequential arithmetic on fixed-size arrays: the same input
 //! (and warm start) gives the same bits on any thread.
 
@@ -46,6 +54,15 @@ const SMALL_ANGLE_ZETA: f64 = 1e4;
 /// something pathological (NaN, overflow).
 const MAX_SWEEPS: usize = 30;
 
+/// Iteration limit of the fallback SVD (nalgebra's implicit QR; a 4x4 needs
+/// a few per singular value).
+const MAX_SVD_ITERATIONS: usize = 1000;
+
+/// Covariances whose largest entry lies outside `[2^-SCALE_EXPONENT,
+/// 2^SCALE_EXPONENT]` are rescaled by a power of two before the fit (inside
+/// it nothing is done, so ordinary fits keep their bits).
+const SCALE_EXPONENT: i32 = 200;
+
 /// Second-smallest singular value below this fraction of the largest: the
 /// rank is `<= N-2`, the best rotation is not unique, use the fallback.
 const RANK_TOLERANCE: f64 = 1e-12;
@@ -66,24 +83,64 @@ pub fn identity<const N: usize>() -> Mat<N> {
 /// (column `j` is `warm[.][j]`; the identity for a cold start; it must be a
 /// rotation) and is overwritten with this fit's `V`. The result does not
 /// depend on the warm start beyond rounding; `s = 0` gives the identity.
+///
+/// Bounded: a non-finite `s`, or a fallback SVD that does not converge
+/// within its iteration limit, gives a matrix of NaN (and resets `warm`).
 pub fn best_rotation<const N: usize>(s: &Mat<N>, warm: &mut Mat<N>) -> Mat<N> {
-    match jacobi_rotation(s, warm) {
+    let Some(s) = unit_scale(s) else {
+        *warm = identity();
+        return nan();
+    };
+    match jacobi_rotation(&s, warm) {
         Some(r) => r,
         None => {
             *warm = identity();
-            svd_rotation(s)
+            svd_rotation(&s)
         }
     }
+}
+
+/// A matrix of NaN: the result of a fit that failed.
+fn nan<const N: usize>() -> Mat<N> {
+    [[f64::NAN; N]; N]
+}
+
+/// `s` times a power of two bringing its largest entry near 1 when it is far
+/// from it (`s` itself otherwise); `None` when an entry is not finite.
+fn unit_scale<const N: usize>(s: &Mat<N>) -> Option<Mat<N>> {
+    let largest = s.iter().flatten().map(|x| x.abs()).fold(0.0, f64::max);
+    if !largest.is_finite() || s.iter().flatten().any(|x| x.is_nan()) {
+        return None;
+    }
+    if largest == 0.0 {
+        return Some(*s);
+    }
+    let exponent = largest.log2().floor() as i32;
+    if exponent.abs() <= SCALE_EXPONENT {
+        return Some(*s);
+    }
+    // Two steps, each an exact power of two in range (the largest entry of a
+    // subnormal matrix needs up to 2^1074).
+    let half = 2f64.powi(-exponent / 2);
+    let rest = 2f64.powi(-exponent - (-exponent / 2));
+    Some(s.map(|row| row.map(|x| x * half * rest)))
 }
 
 /// The reference method: nalgebra's SVD `s = U Sigma V^T`, `R = V U^T`, and
 /// if `det(R) < 0` the column of `U` for the smallest singular value negated.
 /// Exact but slow; used as the fallback and in tests and benchmarks.
+/// Bounded: not converged within its iteration limit (or `s` not finite),
+/// it gives a matrix of NaN.
 pub fn svd_rotation<const N: usize>(s: &Mat<N>) -> Mat<N> {
+    let Some(s) = unit_scale(s) else {
+        return nan();
+    };
     let m = nalgebra::DMatrix::from_fn(N, N, |r, c| s[r][c]);
-    let svd = m.svd(true, true);
+    let Some(svd) = m.try_svd(true, true, 5.0 * f64::EPSILON, MAX_SVD_ITERATIONS) else {
+        return nan();
+    };
     let (Some(mut u), Some(v_t)) = (svd.u, svd.v_t) else {
-        return identity();
+        return nan();
     };
     let v = v_t.transpose();
     if (&v * u.transpose()).determinant() < 0.0 {
@@ -473,5 +530,57 @@ mod tests {
         let a = best_rotation(&s, &mut identity());
         let b = best_rotation(&s, &mut identity());
         assert_eq!(a, b);
+    }
+
+    #[test]
+    fn extreme_scales_give_the_unit_scale_rotation_and_non_finite_input_nan() {
+        let mut g = Lcg(17);
+        for _ in 0..50 {
+            let s: Mat<4> = g.mat();
+            let r = best_rotation(&s, &mut identity());
+            // 2^-1070 (subnormal entries) .. 2^1000: the same rotation; scales
+            // off by a power of two from 1 in 2^-200..2^200 keep the same bits.
+            for e in [-1070, -600, -201, 150, 333, 1000] {
+                let c = 2f64.powi(e / 2) * 2f64.powi(e - e / 2);
+                let scaled = s.map(|row| row.map(|x| x * c));
+                let rs = best_rotation(&scaled, &mut identity());
+                // Subnormal entries keep few bits: compare with the fit of
+                // what they hold, scaled back (exactly) to unit size.
+                let held =
+                    scaled.map(|row| row.map(|x| x * 2f64.powi(-e / 2) * 2f64.powi(-e + e / 2)));
+                let expected = best_rotation(&held, &mut identity());
+                assert!(
+                    max_diff(&rs, &expected) < 1e-13 * condition(&held),
+                    "scale 2^{e}"
+                );
+                if e.abs() <= 200 {
+                    assert_eq!(rs, r, "scale 2^{e}");
+                }
+                let fallback = svd_rotation(&scaled);
+                assert!(
+                    max_diff(&fallback, &svd_rotation(&held)) < 1e-12 * condition(&held),
+                    "scale 2^{e}"
+                );
+            }
+            for bad in [f64::INFINITY, f64::NAN] {
+                let mut t = s;
+                t[1][2] = bad;
+                let mut warm = identity();
+                assert!(
+                    best_rotation(&t, &mut warm)
+                        .iter()
+                        .flatten()
+                        .all(|x| x.is_nan())
+                );
+                assert_eq!(warm, identity());
+                assert!(svd_rotation(&t).iter().flatten().all(|x| x.is_nan()));
+            }
+        }
+        // 1e100-sized covariances (handle targets of 1e100) return promptly.
+        let s: Mat<3> =
+            std::array::from_fn(|r| std::array::from_fn(|c| 1e100 * (r + 2 * c) as f64));
+        let r = best_rotation(&s, &mut identity());
+        assert!(r.iter().flatten().all(|x| x.is_finite()));
+        assert!((det(&r) - 1.0).abs() < 1e-12);
     }
 }

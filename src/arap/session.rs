@@ -374,6 +374,7 @@ impl ArapSession {
             rotation_smoothness: None,
         };
         let (x, mut stats) = solve(&system.prepared, &input, progress)?;
+        stats.check_finite(&x, "space-time ARAP")?;
         stats.kappa = system.prepared.kappa();
         stats.factor_seconds = factor_seconds;
         stats.key_frame_seconds = key_frame_seconds;
@@ -406,16 +407,7 @@ impl ArapSession {
                         format!("key frame {}: {}", kf.frame(), e.message()),
                     )
                 })?;
-                if let Some(&(v, p)) = handles
-                    .iter()
-                    .find(|(v, p)| *v as usize >= n_vertices || !finite(p))
-                {
-                    return Err(Error::invalid_argument(format!(
-                        "key frame {}: handle vertex {v} is out of range or its target {p:?} \
-                         is not finite",
-                        kf.frame()
-                    )));
-                }
+                check_handles(kf.frame(), handles, n_vertices)?;
             }
             KeyFrame::Frame { positions, .. } => {
                 if positions.len() != n_vertices {
@@ -649,6 +641,48 @@ fn anchors(
         }
     }
     (anchors, source)
+}
+
+/// Handles of a key frame: at least one, each vertex `< V` with a finite
+/// target, no vertex twice.
+fn check_handles(frame: usize, handles: &[(u32, [f64; 3])], n_vertices: usize) -> Result<()> {
+    if handles.is_empty() {
+        return Err(Error::invalid_argument(format!(
+            "key frame {frame}: no handles (at least one is needed)"
+        )));
+    }
+    for (h, &(v, p)) in handles.iter().enumerate() {
+        if v as usize >= n_vertices {
+            return Err(Error::invalid_argument(format!(
+                "key frame {frame}: handle {h} is vertex {v}, out of range (V = {n_vertices})"
+            )));
+        }
+        if let Some(c) = p.iter().position(|c| !c.is_finite()) {
+            return Err(Error::invalid_argument(format!(
+                "key frame {frame}: the target of handle {h} (vertex {v}) is {p:?}: \
+                 coordinate {c} is not finite"
+            )));
+        }
+    }
+    let mut order: Vec<usize> = (0..handles.len()).collect();
+    order.sort_by_key(|&h| handles[h].0);
+    if let Some(w) = order
+        .windows(2)
+        .find(|w| handles[w[0]].0 == handles[w[1]].0)
+    {
+        let (a, b) = (w[0].min(w[1]), w[0].max(w[1]));
+        let same = if handles[a].1 == handles[b].1 {
+            "the same target"
+        } else {
+            "different targets"
+        };
+        return Err(Error::invalid_argument(format!(
+            "key frame {frame}: vertex {} is given twice (handles {a} and {b}, {same}); \
+             handles must be distinct",
+            handles[a].0
+        )));
+    }
+    Ok(())
 }
 
 fn check_options(options: &ArapOptions) -> Result<()> {

@@ -251,13 +251,18 @@ fn errors_are_named_and_change_nothing() {
         meshseq_arap_set_options(session, &beta2),
         MESHSEQ_ERR_INVALID_ARGUMENT
     );
-    // Every vertex free and no anchor at all: a named error, not a singular solve.
+    // No key frame: nothing to deform, a named error (the header's rule).
     o = options(1.0);
     o.anchor_window_ends = 0;
     assert_eq!(meshseq_arap_set_options(session, &o), MESHSEQ_OK);
     let mut stats = new_stats();
     let s = meshseq_arap_deform(session, None, ptr::null_mut(), &mut stats);
-    assert_eq!(s, MESHSEQ_ERR_UNANCHORED, "{}", last_message());
+    assert_eq!(s, MESHSEQ_ERR_INVALID_ARGUMENT, "{}", last_message());
+    assert!(
+        last_message().contains("no key frame"),
+        "{}",
+        last_message()
+    );
     stats.struct_size = 3;
     assert_eq!(
         meshseq_arap_deform(session, None, ptr::null_mut(), &mut stats),
@@ -594,10 +599,15 @@ fn bad_key_frame_options_are_named_and_change_nothing() {
     );
     assert_eq!(s, MESHSEQ_ERR_NULL_ARGUMENT);
     assert!(last_message().contains("vertices"), "{}", last_message());
-    // Nothing was added: with no key frame the result is the rest sequence.
+    // Nothing was added: with no key frame there is nothing to deform.
     assert_eq!(
         meshseq_arap_deform(session, None, ptr::null_mut(), ptr::null_mut()),
-        MESHSEQ_OK
+        MESHSEQ_ERR_INVALID_ARGUMENT
+    );
+    assert!(
+        last_message().contains("no key frame"),
+        "{}",
+        last_message()
     );
     let mut out = vec![0.0; bar.k * bar.v * 3];
     assert_eq!(

@@ -4,8 +4,10 @@
 
 mod arap;
 mod boundary;
+mod busy;
 mod concurrency;
 mod faults;
+mod hostile;
 mod oom;
 mod operator;
 mod struct_size;
