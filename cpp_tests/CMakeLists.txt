@@ -134,6 +134,21 @@ target_link_libraries(header_cxx17 PRIVATE meshseq::meshseq)
 add_test(NAME header.cxx17_shared COMMAND header_cxx17)
 set_tests_properties(header.cxx17_shared PROPERTIES PASS_REGULAR_EXPRESSION "header_cxx17: ok")
 
+# Reproducers of a hostile C caller (re-entry from a progress callback,
+# huge targets, a huge thread count): alone, and under valgrind with
+# MESHSEQ_MEMCHECK.
+add_executable(hostile_c hostile_c.c)
+set_target_properties(hostile_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(hostile_c PRIVATE ${_strict})
+target_link_libraries(hostile_c PRIVATE meshseq::meshseq m)
+add_test(NAME hostile.c_reproducers COMMAND hostile_c)
+set_tests_properties(hostile.c_reproducers PROPERTIES PASS_REGULAR_EXPRESSION "hostile_c: ok")
+if(MESHSEQ_MEMCHECK)
+  add_test(NAME memcheck.hostile_c COMMAND ${_valgrind} $<TARGET_FILE:hostile_c>)
+  set_tests_properties(memcheck.hostile_c PROPERTIES LABELS memcheck TIMEOUT 900
+    PASS_REGULAR_EXPRESSION "hostile_c: ok")
+endif()
+
 # The installed files themselves: versioned names, SONAME, relocatable
 # package files, pkg-config flags, version compatibility.
 get_filename_component(_prefix "${meshseq_DIR}/../../.." ABSOLUTE)
