@@ -1203,8 +1203,10 @@ meshseq_status meshseq_factor_dims(const struct meshseq_factor *factor,
  * @param out    Out: x, #n*nrhs doubles, column-major, same rows; may not overlap `rhs` and must
  *               not be NULL. Written only on success.
  * @param nrhs   Number of columns (>= 1).
- * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (nrhs = 0, overlap), MESHSEQ_ERR_SIZE_OVERFLOW
- *         (n*nrhs), MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_OUT_OF_MEMORY (workspace),
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (nrhs = 0, overlap, a non-finite `rhs` entry,
+ *         named), MESHSEQ_ERR_NON_FINITE_RESULT (x overflows; named; `out` untouched),
+ *         MESHSEQ_ERR_SIZE_OVERFLOW (n*nrhs, or a count that wraps the address space),
+ *         MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_OUT_OF_MEMORY (workspace),
  *         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
  */
 meshseq_status meshseq_factor_solve_into(const struct meshseq_factor *factor,
@@ -1450,8 +1452,10 @@ meshseq_status meshseq_laplacian_temporal_block(const struct meshseq_laplacian *
  * @param y         Out: #n*nrhs doubles, column-major, same rows; must not overlap `x` and must
  *                  not be NULL. Written only on success.
  * @param nrhs      Number of columns (>= 1).
- * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (matrix, nrhs = 0, overlapping buffers),
- *         MESHSEQ_ERR_SIZE_OVERFLOW (n*nrhs), MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or
+ * @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (matrix, nrhs = 0, overlapping buffers, a
+ *         non-finite `x` entry, named), MESHSEQ_ERR_NON_FINITE_RESULT (y overflows; named; `y`
+ *         untouched), MESHSEQ_ERR_SIZE_OVERFLOW (n*nrhs, or a count that wraps the address space),
+ *         MESHSEQ_ERR_OUT_OF_MEMORY, MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or
  *         MESHSEQ_ERR_INTERNAL.
  */
 meshseq_status meshseq_laplacian_apply(const struct meshseq_laplacian *laplacian,

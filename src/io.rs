@@ -77,8 +77,20 @@ pub fn parse_obj(text: &str, name: &str) -> Result<ObjMesh> {
 
 /// Reads one OBJ file.
 pub fn read_obj(path: &Path) -> Result<ObjMesh> {
-    let text = fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    parse_obj(&text, &path.display().to_string())
+    let bytes = fs::read(path).map_err(|e| Error::io(path, e))?;
+    let text = std::str::from_utf8(&bytes).map_err(|e| {
+        let valid = &bytes[..e.valid_up_to()];
+        let line = valid.iter().filter(|&&b| b == b'\n').count() + 1;
+        let column = valid.len() - valid.iter().rposition(|&b| b == b'\n').map_or(0, |p| p + 1) + 1;
+        Error::new(
+            ErrorKind::Parse,
+            format!(
+                "{}:{line}: not valid UTF-8 (byte {column} of the line)",
+                path.display()
+            ),
+        )
+    })?;
+    parse_obj(text, &path.display().to_string())
 }
 
 /// The `.obj` files of `dir`, sorted by file name.

@@ -268,6 +268,21 @@ impl MeshSequence {
 
     fn reject_degeneracies(&self) -> Result<()> {
         if let Some(&(k, f)) = self.degeneracies.zero_area.first() {
+            let v = self.connectivity.n_vertices();
+            let t = self.connectivity.triangles()[f as usize]
+                .map(|i| self.positions[k as usize * v + i as usize]);
+            let (e1, e2) = (geometry::sub(t[1], t[0]), geometry::sub(t[2], t[0]));
+            let squares = [geometry::dot(e1, e1), geometry::dot(e2, e2)];
+            if squares.iter().any(|x| !x.is_finite()) {
+                return Err(Error::new(
+                    ErrorKind::NonFinitePosition,
+                    format!(
+                        "triangle {f} in frame {k} is not representable: the squared lengths \
+                         of its edges overflow double precision (corners {t:?}); scale the \
+                         coordinates down"
+                    ),
+                ));
+            }
             return Err(Error::new(
                 ErrorKind::ZeroAreaTriangle,
                 format!("triangle {f} has zero area in frame {k}"),

@@ -346,8 +346,10 @@ pub extern "C" fn meshseq_factor_dims(
 /// @param out    Out: x, #n*nrhs doubles, column-major, same rows; may not overlap `rhs` and must
 ///               not be NULL. Written only on success.
 /// @param nrhs   Number of columns (>= 1).
-/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (nrhs = 0, overlap), MESHSEQ_ERR_SIZE_OVERFLOW
-///         (n*nrhs), MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_OUT_OF_MEMORY (workspace),
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (nrhs = 0, overlap, a non-finite `rhs` entry,
+///         named), MESHSEQ_ERR_NON_FINITE_RESULT (x overflows; named; `out` untouched),
+///         MESHSEQ_ERR_SIZE_OVERFLOW (n*nrhs, or a count that wraps the address space),
+///         MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_OUT_OF_MEMORY (workspace),
 ///         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_factor_solve_into(
@@ -363,8 +365,11 @@ pub extern "C" fn meshseq_factor_solve_into(
         let len = checked_mul(f.n(), nrhs, "n*nrhs")?;
         raw::check_disjoint((rhs, len, "rhs"), (out.cast_const(), len, "out"))?;
         let b = raw::slice(rhs, len, "rhs")?;
+        raw::check_finite_input(b, f.n(), "rhs")?;
         let x = raw::slice_mut(out, len, "out")?;
-        Ok(crate::threads::install(|| f.solve_into(b, x, nrhs))?)
+        raw::finite_into(x, f.n(), "out", |x| {
+            Ok(crate::threads::install(|| f.solve_into(b, x, nrhs))?)
+        })
     })
 }
 

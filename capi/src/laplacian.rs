@@ -601,8 +601,10 @@ pub extern "C" fn meshseq_laplacian_temporal_block(
 /// @param y         Out: #n*nrhs doubles, column-major, same rows; must not overlap `x` and must
 ///                  not be NULL. Written only on success.
 /// @param nrhs      Number of columns (>= 1).
-/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (matrix, nrhs = 0, overlapping buffers),
-///         MESHSEQ_ERR_SIZE_OVERFLOW (n*nrhs), MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (matrix, nrhs = 0, overlapping buffers, a
+///         non-finite `x` entry, named), MESHSEQ_ERR_NON_FINITE_RESULT (y overflows; named; `y`
+///         untouched), MESHSEQ_ERR_SIZE_OVERFLOW (n*nrhs, or a count that wraps the address space),
+///         MESHSEQ_ERR_OUT_OF_MEMORY, MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_POISONED or
 ///         MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_laplacian_apply(
@@ -620,8 +622,11 @@ pub extern "C" fn meshseq_laplacian_apply(
         let len = crate::error::checked_mul(m.n(), nrhs, "n*nrhs")?;
         raw::check_disjoint((x, len, "x"), (y.cast_const(), len, "y"))?;
         let xs = raw::slice(x, len, "x")?;
+        raw::check_finite_input(xs, m.n(), "x")?;
         let ys = raw::slice_mut(y, len, "y")?;
-        Ok(crate::threads::install(|| m.mul_dense(xs, ys, nrhs))?)
+        raw::finite_into(ys, m.n(), "y", |ys| {
+            Ok(crate::threads::install(|| m.mul_dense(xs, ys, nrhs))?)
+        })
     })
 }
 

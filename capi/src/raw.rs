@@ -184,12 +184,76 @@ pub(crate) fn check_disjoint(
     (b, b_len, b_name): (*const f64, usize, &str),
 ) -> Result<()> {
     let (a0, b0) = (a as usize, b as usize);
-    let a1 = a0.saturating_add(a_len.saturating_mul(size_of::<f64>()));
-    let b1 = b0.saturating_add(b_len.saturating_mul(size_of::<f64>()));
+    let end = |start: usize, len: usize, name: &str| {
+        len.checked_mul(size_of::<f64>())
+            .and_then(|bytes| start.checked_add(bytes))
+            .ok_or_else(|| {
+                Error::new(
+                    MESHSEQ_ERR_SIZE_OVERFLOW,
+                    format!(
+                        "`{name}`: {len} doubles from address {start:#x} wrap around the \
+                         address space (the count is too large)"
+                    ),
+                )
+            })
+    };
+    let a1 = if a_len > 0 {
+        end(a0, a_len, a_name)?
+    } else {
+        a0
+    };
+    let b1 = if b_len > 0 {
+        end(b0, b_len, b_name)?
+    } else {
+        b0
+    };
     if a_len > 0 && b_len > 0 && a0 < b1 && b0 < a1 {
         return Err(Error::invalid_argument(format!(
             "`{a_name}` and `{b_name}` overlap"
         )));
     }
+    Ok(())
+}
+
+/// Refuses a non-finite entry of the input array `values` (argument `name`,
+/// column-major with `rows` rows), naming it.
+pub(crate) fn check_finite_input(values: &[f64], rows: usize, name: &str) -> Result<()> {
+    match values.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(p) => Err(Error::invalid_argument(format!(
+            "`{name}`[{p}] (row {}, column {}) is {}: inputs must be finite",
+            p % rows.max(1),
+            p / rows.max(1),
+            values[p]
+        ))),
+    }
+}
+
+/// Computes into a scratch buffer of `len` doubles with `f`, then copies it
+/// to `out` only when every entry is finite (`MESHSEQ_ERR_NON_FINITE_RESULT`,
+/// naming the first, otherwise; `out` untouched).
+pub(crate) fn finite_into(
+    out: &mut [f64],
+    rows: usize,
+    name: &str,
+    f: impl FnOnce(&mut [f64]) -> Result<()>,
+) -> Result<()> {
+    let mut scratch = Vec::new();
+    scratch.try_reserve_exact(out.len())?;
+    scratch.resize(out.len(), 0.0);
+    f(&mut scratch)?;
+    if let Some(p) = scratch.iter().position(|x| !x.is_finite()) {
+        return Err(Error::new(
+            MESHSEQ_ERR_NON_FINITE_RESULT,
+            format!(
+                "`{name}`[{p}] (row {}, column {}) would be {}: the result overflows double \
+                 precision (inputs too large for this matrix); nothing was written",
+                p % rows.max(1),
+                p / rows.max(1),
+                scratch[p]
+            ),
+        ));
+    }
+    out.copy_from_slice(&scratch);
     Ok(())
 }

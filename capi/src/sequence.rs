@@ -129,6 +129,17 @@ fn new_sequence<T: Copy + Into<f64>>(
     }
     let n_corners = checked_mul(n_triangles, 3, "3*F")?;
     let n_points = checked_mul(n_vertices, n_frames, "V*K")?;
+    // Global indices k*V + i are 32-bit: refuse before allocating V*K points.
+    if n_points > u32::MAX as usize {
+        return Err(Error::new(
+            MESHSEQ_ERR_SIZE_OVERFLOW,
+            format!(
+                "V*K = {n_vertices}*{n_frames} = {n_points} does not fit 32-bit global \
+                 indices k*V+i (at most {})",
+                u32::MAX
+            ),
+        ));
+    }
     let n_coords = checked_mul(n_points, 3, "V*K*3")?;
     let tris = raw::slice(triangles, n_corners, "triangles")?;
     let coords = raw::slice(positions, n_coords, "positions")?;

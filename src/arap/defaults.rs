@@ -1,4 +1,7 @@
-//! The default parameters of the ARAP editors (SPEC §6).
+//! The default parameters of the ARAP editors (SPEC §6), and the errors
+//! that name the penalty weight when it is the cause.
+
+use crate::error::{Error, ErrorKind, Result};
 
 /// Default penalty scale: `kappa = DEFAULT_KAPPA_SCALE x` the mean diagonal
 /// entry of `-W+` over the solved unknowns (SPEC §6).
@@ -16,3 +19,42 @@ pub const DEFAULT_SR_ALPHA: f64 = 0.02;
 /// reports 10–157 iterations to its (absolute) 1e-3 stopping rule, most
 /// edits under 40, and 10 iterations for its largest example.
 pub const DEFAULT_MAX_ITERATIONS: usize = 50;
+
+/// The default penalty weight from the mean diagonal of `-W+` over `what`;
+/// an error naming the cause when it is not finite and `> 0` (the caller did
+/// not set kappa, so a message about kappa alone would mislead).
+pub(crate) fn default_kappa(mean_diagonal: f64, what: &str) -> Result<f64> {
+    let kappa = DEFAULT_KAPPA_SCALE * mean_diagonal;
+    if kappa.is_finite() && kappa > 0.0 {
+        return Ok(kappa);
+    }
+    Err(Error::invalid_argument(format!(
+        "the default kappa ({DEFAULT_KAPPA_SCALE:e} times the mean diagonal of -W+ over the \
+         {what}) is {kappa}: the weights there are {} (degenerate triangles kept by \
+         MESHSEQ_DEGENERATE_SKIP / DegeneratePolicy::Skip give infinite cotangents); set \
+         kappa explicitly or choose another region",
+        if mean_diagonal.is_nan() || mean_diagonal.is_infinite() {
+            "not finite"
+        } else {
+            "all zero"
+        }
+    )))
+}
+
+/// Adds the penalty weight to a factorisation failure: with `A = L + kappa
+/// diag(anchors)` the only thing making `A` definite is kappa.
+pub(crate) fn name_kappa(e: Error, kappa: f64, default: bool) -> Error {
+    if e.kind() != ErrorKind::NotPositiveDefinite {
+        return e;
+    }
+    Error::new(
+        e.kind(),
+        format!(
+            "the ARAP system L + kappa diag(anchors) is not positive definite with kappa = \
+             {kappa:e} ({}): kappa is too small against the weights (or a part of the region \
+             has no anchor); {}",
+            if default { "the default" } else { "as set" },
+            e.message()
+        ),
+    )
+}

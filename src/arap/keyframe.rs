@@ -14,7 +14,7 @@
 use std::sync::Arc;
 
 use super::defaults::{
-    DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_RELATIVE_TOLERANCE, DEFAULT_SR_ALPHA,
+    DEFAULT_MAX_ITERATIONS, DEFAULT_RELATIVE_TOLERANCE, DEFAULT_SR_ALPHA, default_kappa, name_kappa,
 };
 use super::graph::Graph;
 use super::progress::{ArapStats, Progress};
@@ -66,7 +66,7 @@ impl KeyFrameMethod {
 /// Options of [`FrameEditor::new`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrameEditOptions {
-    /// Penalty weight of the soft anchors; `None`: [`DEFAULT_KAPPA_SCALE`]
+    /// Penalty weight of the soft anchors; `None`: [`crate::DEFAULT_KAPPA_SCALE`]
     /// times the mean diagonal of the frame's cotangent stiffness over the ROI.
     pub kappa: Option<f64>,
     /// Stop when no coordinate changes by more than this; `None`:
@@ -180,10 +180,11 @@ impl FrameEditor {
         }
         let kappa = match options.kappa {
             Some(k) => k,
-            None => DEFAULT_KAPPA_SCALE * mean_diagonal(conn, &weights, &region),
+            None => default_kappa(mean_diagonal(conn, &weights, &region), "region of interest")?,
         };
         let describe = |r: usize| format!("vertex {}", region.vertices[r]);
-        let prepared = Prepared::new(graph, anchors, kappa, None, &describe)?;
+        let prepared = Prepared::new(graph, anchors, kappa, None, &describe)
+            .map_err(|e| name_kappa(e, kappa, options.kappa.is_none()))?;
         let tolerance = options.tolerance.unwrap_or_else(|| {
             let (lo, hi) = geometry::bounding_box(rest);
             DEFAULT_RELATIVE_TOLERANCE * geometry::norm(geometry::sub(hi, lo))

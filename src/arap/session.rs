@@ -10,7 +10,9 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use super::defaults::{DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_RELATIVE_TOLERANCE};
+use super::defaults::{
+    DEFAULT_MAX_ITERATIONS, DEFAULT_RELATIVE_TOLERANCE, default_kappa, name_kappa,
+};
 use super::graph::Graph;
 use super::keyframe::{FrameEditOptions, FrameEditor, KeyFrameMethod, check_tolerance};
 use super::progress::{ArapStats, Progress};
@@ -39,7 +41,7 @@ pub enum TimeMode {
 pub struct ArapOptions {
     /// Time scale of the metric (SPEC §2), finite and `> 0`; default 1.
     pub beta: f64,
-    /// Soft-constraint weight; `None`: [`DEFAULT_KAPPA_SCALE`] times the mean
+    /// Soft-constraint weight; `None`: [`crate::DEFAULT_KAPPA_SCALE`] times the mean
     /// diagonal entry of the whole sequence's `-W+` over the solved unknowns.
     pub kappa: Option<f64>,
     /// Stop when no spatial coordinate changes by more than this between two
@@ -480,11 +482,12 @@ impl ArapSession {
         let (anchors, anchor_source) = anchors(&region, &key, &self.options);
         let kappa = match key.kappa {
             Some(k) => k,
-            None => DEFAULT_KAPPA_SCALE * self.mean_diagonal(&region, key.window),
+            None => default_kappa(self.mean_diagonal(&region, key.window), "ROI x window")?,
         };
         let describe =
             |u: usize| format!("frame {} vertex {}", k0 + u / nr, region.vertices[u % nr]);
-        let prepared = Prepared::new(graph, anchors, kappa, Some(nr), &describe)?;
+        let prepared = Prepared::new(graph, anchors, kappa, Some(nr), &describe)
+            .map_err(|e| name_kappa(e, kappa, key.kappa.is_none()))?;
         let root_beta = self.options.beta.sqrt();
         let rest = (k0..=k1)
             .flat_map(|k| {

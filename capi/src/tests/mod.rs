@@ -8,6 +8,7 @@ mod busy;
 mod concurrency;
 mod faults;
 mod hostile;
+mod messages;
 mod oom;
 mod operator;
 mod struct_size;
