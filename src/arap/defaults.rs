@@ -58,3 +58,39 @@ pub(crate) fn name_kappa(e: Error, kappa: f64, default: bool) -> Error {
         ),
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_default_kappa_that_is_not_finite_names_the_weights_not_kappa() {
+        assert_eq!(
+            default_kappa(2.0, "ROI").unwrap(),
+            2.0 * DEFAULT_KAPPA_SCALE
+        );
+        for (mean, cause) in [
+            (f64::INFINITY, "not finite"),
+            (f64::NAN, "not finite"),
+            (0.0, "all zero"),
+        ] {
+            let e = default_kappa(mean, "ROI x window").unwrap_err();
+            assert_eq!(e.kind(), ErrorKind::InvalidArgument);
+            let m = e.message();
+            assert!(m.contains("the default kappa") && m.contains(cause), "{m}");
+            assert!(
+                m.contains("DEGENERATE_SKIP") && m.contains("ROI x window"),
+                "{m}"
+            );
+        }
+        let pd = Error::new(ErrorKind::NotPositiveDefinite, "pivot");
+        let named = name_kappa(pd, 1e-300, false);
+        assert!(
+            named.message().contains("kappa = 1e-300 (as set)"),
+            "{}",
+            named.message()
+        );
+        let other = name_kappa(Error::invalid_argument("x"), 1.0, true);
+        assert_eq!(other.message(), "x");
+    }
+}
