@@ -60,6 +60,9 @@ pub enum ErrorKind {
     /// An iterative eigensolver did not reach its tolerance within its
     /// restart limit.
     NotConverged,
+    /// A result (energy, residual, position) is not finite: the input's
+    /// scale overflows the arithmetic, or an iterative kernel failed.
+    NonFiniteResult,
 }
 
 /// An error with a message naming the culprit, and for [`ErrorKind::Io`]

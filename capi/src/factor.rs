@@ -29,8 +29,11 @@ pub struct meshseq_factor_options {
     pub ordering: u32,
     /// 1: supernodal LL^T (default), 0: simplicial.
     pub supernodal: u32,
-    /// 1: parallel dense kernels, 0: sequential (default 0, what measured faster). Supernodal
-    /// solves use the library's threads for independent subtrees either way.
+    /// 1: a parallel numeric factorisation on the library's threads (supernodal: independent
+    /// subtrees of the elimination tree at once, then parallel dense kernels on the largest
+    /// supernodes; simplicial: parallel dense kernels); 0: sequential (default). Supernodal
+    /// solves use the library's threads for independent subtrees either way; the factor is the
+    /// same for any thread count.
     pub parallel: u32,
 }
 
@@ -311,8 +314,7 @@ pub extern "C" fn meshseq_factor_refactor(
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_factor_free(factor: *mut meshseq_factor) {
     let _ = call("meshseq_factor_free", || {
-        raw::free(factor);
-        Ok(())
+        crate::boundary::free_handle("meshseq_factor_free", factor)
     });
 }
 
@@ -347,8 +349,10 @@ pub extern "C" fn meshseq_factor_dims(
 /// @param out    Out: x, #n*nrhs doubles, column-major, same rows; may not overlap `rhs` and must
 ///               not be NULL. Written only on success.
 /// @param nrhs   Number of columns (>= 1).
-/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (nrhs = 0, overlap), MESHSEQ_ERR_SIZE_OVERFLOW
-///         (n*nrhs), MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_OUT_OF_MEMORY (workspace),
+/// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (nrhs = 0, overlap, a non-finite `rhs` entry,
+///         named), MESHSEQ_ERR_NON_FINITE_RESULT (x overflows; named; `out` untouched),
+///         MESHSEQ_ERR_SIZE_OVERFLOW (n*nrhs, or a count that wraps the address space),
+///         MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_OUT_OF_MEMORY (workspace),
 ///         MESHSEQ_ERR_POISONED or MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_factor_solve_into(
@@ -364,8 +368,11 @@ pub extern "C" fn meshseq_factor_solve_into(
         let len = checked_mul(f.n(), nrhs, "n*nrhs")?;
         raw::check_disjoint((rhs, len, "rhs"), (out.cast_const(), len, "out"))?;
         let b = raw::slice(rhs, len, "rhs")?;
+        raw::check_finite_input(b, f.n(), "rhs")?;
         let x = raw::slice_mut(out, len, "out")?;
-        Ok(crate::threads::install(|| f.solve_into(b, x, nrhs))?)
+        raw::finite_into(x, f.n(), "out", |x| {
+            Ok(crate::threads::install(|| f.solve_into(b, x, nrhs))?)
+        })
     })
 }
 

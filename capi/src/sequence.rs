@@ -129,6 +129,17 @@ fn new_sequence<T: Copy + Into<f64>>(
     }
     let n_corners = checked_mul(n_triangles, 3, "3*F")?;
     let n_points = checked_mul(n_vertices, n_frames, "V*K")?;
+    // Global indices k*V + i are 32-bit: refuse before allocating V*K points.
+    if n_points > u32::MAX as usize {
+        return Err(Error::new(
+            MESHSEQ_ERR_SIZE_OVERFLOW,
+            format!(
+                "V*K = {n_vertices}*{n_frames} = {n_points} does not fit 32-bit global \
+                 indices k*V+i (at most {})",
+                u32::MAX
+            ),
+        ));
+    }
     let n_coords = checked_mul(n_points, 3, "V*K*3")?;
     let tris = raw::slice(triangles, n_corners, "triangles")?;
     let coords = raw::slice(positions, n_coords, "positions")?;
@@ -299,8 +310,7 @@ pub extern "C" fn meshseq_sequence_read_obj_dir(
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_sequence_free(sequence: *mut meshseq_sequence) {
     let _ = call("meshseq_sequence_free", || {
-        raw::free(sequence);
-        Ok(())
+        crate::boundary::free_handle("meshseq_sequence_free", sequence)
     });
 }
 

@@ -269,8 +269,7 @@ pub extern "C" fn meshseq_spectrum_new(
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_spectrum_free(spectrum: *mut meshseq_spectrum) {
     let _ = call("meshseq_spectrum_free", || {
-        raw::free(spectrum);
-        Ok(())
+        crate::boundary::free_handle("meshseq_spectrum_free", spectrum)
     });
 }
 

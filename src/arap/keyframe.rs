@@ -14,8 +14,8 @@
 use std::sync::Arc;
 
 use super::defaults::{
-    DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_OBJECTIVE_TOLERANCE,
-    DEFAULT_RELATIVE_TOLERANCE, DEFAULT_SR_ALPHA,
+    DEFAULT_MAX_ITERATIONS, DEFAULT_OBJECTIVE_TOLERANCE, DEFAULT_RELATIVE_TOLERANCE,
+    DEFAULT_SR_ALPHA, default_kappa, name_kappa,
 };
 use super::graph::Graph;
 use super::progress::{ArapStats, Progress};
@@ -67,7 +67,7 @@ impl KeyFrameMethod {
 /// Options of [`FrameEditor::new`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrameEditOptions {
-    /// Penalty weight of the soft anchors; `None`: [`DEFAULT_KAPPA_SCALE`]
+    /// Penalty weight of the soft anchors; `None`: [`crate::DEFAULT_KAPPA_SCALE`]
     /// times the mean diagonal of the frame's cotangent stiffness over the ROI.
     pub kappa: Option<f64>,
     /// Stop when no coordinate changes by more than this; `None`:
@@ -187,10 +187,11 @@ impl FrameEditor {
         }
         let kappa = match options.kappa {
             Some(k) => k,
-            None => DEFAULT_KAPPA_SCALE * mean_diagonal(conn, &weights, &region),
+            None => default_kappa(mean_diagonal(conn, &weights, &region), "region of interest")?,
         };
         let describe = |r: usize| format!("vertex {}", region.vertices[r]);
-        let prepared = Prepared::new(graph, anchors, kappa, None, &describe)?;
+        let prepared = Prepared::new(graph, anchors, kappa, None, &describe)
+            .map_err(|e| name_kappa(e, kappa, options.kappa.is_none()))?;
         let tolerance = options.tolerance.unwrap_or_else(|| {
             let (lo, hi) = geometry::bounding_box(rest);
             DEFAULT_RELATIVE_TOLERANCE * geometry::norm(geometry::sub(hi, lo))
@@ -293,6 +294,7 @@ impl FrameEditor {
             rotation_smoothness: self.smoothness.as_ref(),
         };
         let (end, mut stats) = solve(&self.prepared, &input, progress)?;
+        stats.check_finite(&end.points, "static ARAP")?;
         stats.kappa = self.prepared.kappa();
         let mut out = self.rest.clone();
         for (&i, p) in self.region.vertices.iter().zip(&end.points) {
@@ -304,8 +306,19 @@ impl FrameEditor {
 
 /// `is_handle[r]` per ROI vertex; errors for handles outside the ROI or repeated.
 fn handle_flags(region: &Region, handles: &[u32]) -> Result<Vec<bool>> {
+    if handles.is_empty() {
+        return Err(Error::invalid_argument(
+            "no handles: a static edit needs at least one handle vertex",
+        ));
+    }
     let mut is_handle = vec![false; region.len()];
     for &h in handles {
+        if h as usize >= region.local.len() {
+            return Err(Error::invalid_argument(format!(
+                "handle vertex {h} is out of range (V = {})",
+                region.local.len()
+            )));
+        }
         if !region.contains(h as usize) {
             return Err(Error::invalid_argument(format!(
                 "handle vertex {h} is not in the region of interest"

@@ -11,8 +11,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use super::defaults::{
-    DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_OBJECTIVE_TOLERANCE,
-    DEFAULT_RELATIVE_TOLERANCE,
+    DEFAULT_MAX_ITERATIONS, DEFAULT_OBJECTIVE_TOLERANCE, DEFAULT_RELATIVE_TOLERANCE, default_kappa,
+    name_kappa,
 };
 use super::graph::Graph;
 use super::keyframe::{FrameEditOptions, FrameEditor, KeyFrameMethod, check_tolerance};
@@ -49,7 +49,7 @@ pub struct ArapOptions {
     /// rest sequence (see [`LaplacianOptions::beta_relative`]), so an edit
     /// does not depend on the capture's units. Default `None`.
     pub beta_relative: Option<f64>,
-    /// Soft-constraint weight; `None`: [`DEFAULT_KAPPA_SCALE`] times the mean
+    /// Soft-constraint weight; `None`: [`crate::DEFAULT_KAPPA_SCALE`] times the mean
     /// diagonal entry of the whole sequence's `-W+` over the solved unknowns.
     pub kappa: Option<f64>,
     /// Stop when no spatial coordinate changes by more than this between two
@@ -496,6 +496,7 @@ impl ArapSession {
             rotation_smoothness: None,
         };
         let (end, mut stats) = solve(&system.prepared, &input, progress)?;
+        stats.check_finite(&end.points, "space-time ARAP")?;
         stats.kappa = system.prepared.kappa();
         stats.beta = self.options.beta;
         stats.factor_seconds = factor_seconds;
@@ -540,16 +541,7 @@ impl ArapSession {
                         format!("key frame {}: {}", kf.frame(), e.message()),
                     )
                 })?;
-                if let Some(&(v, p)) = handles
-                    .iter()
-                    .find(|(v, p)| *v as usize >= n_vertices || !finite(p))
-                {
-                    return Err(Error::invalid_argument(format!(
-                        "key frame {}: handle vertex {v} is out of range or its target {p:?} \
-                         is not finite",
-                        kf.frame()
-                    )));
-                }
+                check_handles(kf.frame(), handles, n_vertices)?;
             }
             KeyFrame::Frame { positions, .. } => {
                 if positions.len() != n_vertices {
@@ -622,11 +614,12 @@ impl ArapSession {
         let (anchors, anchor_source) = anchors(&region, &key, &self.options);
         let kappa = match key.kappa {
             Some(k) => k,
-            None => DEFAULT_KAPPA_SCALE * self.mean_diagonal(&region, key.window),
+            None => default_kappa(self.mean_diagonal(&region, key.window), "ROI x window")?,
         };
         let describe =
             |u: usize| format!("frame {} vertex {}", k0 + u / nr, region.vertices[u % nr]);
-        let prepared = Prepared::new(graph, anchors, kappa, Some(nr), &describe)?;
+        let prepared = Prepared::new(graph, anchors, kappa, Some(nr), &describe)
+            .map_err(|e| name_kappa(e, kappa, key.kappa.is_none()))?;
         let root_beta = self.options.beta.sqrt();
         let rest = (k0..=k1)
             .flat_map(|k| {
@@ -861,6 +854,48 @@ fn resolved(seq: &MeshSequence, options: ArapOptions) -> Result<ArapOptions> {
         beta: resolve_beta(seq, options.beta, options.beta_relative)?,
         ..options
     })
+}
+
+/// Handles of a key frame: at least one, each vertex `< V` with a finite
+/// target, no vertex twice.
+fn check_handles(frame: usize, handles: &[(u32, [f64; 3])], n_vertices: usize) -> Result<()> {
+    if handles.is_empty() {
+        return Err(Error::invalid_argument(format!(
+            "key frame {frame}: no handles (at least one is needed)"
+        )));
+    }
+    for (h, &(v, p)) in handles.iter().enumerate() {
+        if v as usize >= n_vertices {
+            return Err(Error::invalid_argument(format!(
+                "key frame {frame}: handle {h} is vertex {v}, out of range (V = {n_vertices})"
+            )));
+        }
+        if let Some(c) = p.iter().position(|c| !c.is_finite()) {
+            return Err(Error::invalid_argument(format!(
+                "key frame {frame}: the target of handle {h} (vertex {v}) is {p:?}: \
+                 coordinate {c} is not finite"
+            )));
+        }
+    }
+    let mut order: Vec<usize> = (0..handles.len()).collect();
+    order.sort_by_key(|&h| handles[h].0);
+    if let Some(w) = order
+        .windows(2)
+        .find(|w| handles[w[0]].0 == handles[w[1]].0)
+    {
+        let (a, b) = (w[0].min(w[1]), w[0].max(w[1]));
+        let same = if handles[a].1 == handles[b].1 {
+            "the same target"
+        } else {
+            "different targets"
+        };
+        return Err(Error::invalid_argument(format!(
+            "key frame {frame}: vertex {} is given twice (handles {a} and {b}, {same}); \
+             handles must be distinct",
+            handles[a].0
+        )));
+    }
+    Ok(())
 }
 
 fn check_options(options: &ArapOptions) -> Result<()> {

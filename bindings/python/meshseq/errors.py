@@ -42,12 +42,15 @@ _STATUSES = [
     (29, "MESHSEQ_ERR_ZERO_AREA_TRIANGLE", "ZeroAreaTriangleError", ValueError),
     (30, "MESHSEQ_ERR_COLLAPSING_TRIANGLE", "CollapsingTriangleError", ValueError),
     (40, "MESHSEQ_ERR_QUADRATURE_NOT_CONVERGED", "QuadratureNotConvergedError", RuntimeError),
+    (41, "MESHSEQ_ERR_NOT_CONVERGED", "NotConvergedError", RuntimeError),
+    (42, "MESHSEQ_ERR_NON_FINITE_RESULT", "NonFiniteResultError", ArithmeticError),
     (50, "MESHSEQ_ERR_NOT_POSITIVE_DEFINITE", "NotPositiveDefiniteError", ArithmeticError),
     (51, "MESHSEQ_ERR_UNANCHORED", "UnanchoredError", ValueError),
     (60, "MESHSEQ_ERR_CANCELLED", "CancelledError", RuntimeError),
     (70, "MESHSEQ_ERR_IO", "IoError", OSError),
     (71, "MESHSEQ_ERR_PARSE", "ParseError", ValueError),
     (72, "MESHSEQ_ERR_FRAME_MISMATCH", "FrameMismatchError", ValueError),
+    (80, "MESHSEQ_ERR_BUSY", "BusyError", RuntimeError),
 ]
 
 #: Status code -> exception class.

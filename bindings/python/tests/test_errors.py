@@ -20,6 +20,22 @@ def test_every_status_has_a_class_named_like_the_library(meshseq):
     assert lib.meshseq_status_str(0).decode() != unknown
 
 
+def test_the_table_covers_every_status_of_the_header(meshseq):
+    import re
+    from pathlib import Path
+
+    from meshseq import errors
+
+    header = (Path(__file__).resolve().parents[3] / "include" / "meshseq.h").read_text()
+    declared = {
+        int(code): name
+        for name, code in re.findall(r"#define (MESHSEQ_ERR_\w+) (\d+)", header)
+    }
+    assert declared, "no status codes found in include/meshseq.h"
+    known = {code: cls.status_name for code, cls in errors.BY_STATUS.items()}
+    assert known == declared
+
+
 def test_validation_errors_carry_status_and_message(meshseq):
     f, x = octahedron()
     # A third triangle on the edge (0, 2).

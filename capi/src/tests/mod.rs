@@ -4,8 +4,11 @@
 
 mod arap;
 mod boundary;
+mod busy;
 mod concurrency;
 mod faults;
+mod hostile;
+mod messages;
 mod oom;
 mod operator;
 mod spectrum;

@@ -254,3 +254,71 @@ fn bad_options_cancel_and_restart_limit_are_errors() {
     assert!(sp.is_null());
     meshseq_laplacian_free(lap);
 }
+
+/// What the callback below saw when it tried to free the Laplacian the
+/// spectrum is being computed from.
+struct FreeAttempt {
+    laplacian: *mut meshseq_laplacian,
+    messages: Vec<String>,
+}
+
+unsafe extern "C" fn free_the_laplacian(
+    user: *mut c_void,
+    _p: *const meshseq_spectrum_progress,
+) -> i32 {
+    // SAFETY: the test passes a live FreeAttempt.
+    let attempt = unsafe { &mut *user.cast::<FreeAttempt>() };
+    meshseq_laplacian_free(attempt.laplacian);
+    attempt.messages.push(last_message());
+    0
+}
+
+#[test]
+fn freeing_the_laplacian_from_the_progress_callback_is_refused() {
+    let seq = bar();
+    let lap = laplacian_handle(&seq);
+    let mut attempt = FreeAttempt {
+        laplacian: lap,
+        messages: Vec::new(),
+    };
+    let mut sp = ptr::null_mut();
+    let opts = options(8);
+    assert_eq!(
+        meshseq_spectrum_new(
+            lap,
+            &opts,
+            Some(free_the_laplacian),
+            (&mut attempt as *mut FreeAttempt).cast(),
+            ptr::null_mut(),
+            &mut sp
+        ),
+        MESHSEQ_OK,
+        "{}",
+        last_message()
+    );
+    assert!(!attempt.messages.is_empty());
+    assert!(
+        attempt
+            .messages
+            .iter()
+            .all(|m| m.contains("meshseq_laplacian_free") && m.contains("busy")),
+        "{:?}",
+        attempt.messages
+    );
+    // The Laplacian outlived the refused frees and still works.
+    let mut n = 0usize;
+    assert_eq!(
+        meshseq_laplacian_dims(
+            lap,
+            ptr::null_mut(),
+            ptr::null_mut(),
+            &mut n,
+            ptr::null_mut(),
+            ptr::null_mut()
+        ),
+        MESHSEQ_OK
+    );
+    assert_eq!(n, seq.n_vertices() * seq.n_frames());
+    meshseq_spectrum_free(sp);
+    meshseq_laplacian_free(lap);
+}
