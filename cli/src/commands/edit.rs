@@ -193,11 +193,11 @@ pub fn print_summary(st: &ArapStats, result: &EditResult) {
     let first = st.energy.first().copied().unwrap_or(0.0);
     let last = st.energy.last().copied().unwrap_or(0.0);
     say!(
-        "ARAP (beta {:.4e}): {} iterations ({}), energy {first:.4e} -> {last:.4e}, constraint \
+        "ARAP: {} iterations ({}), beta {:.4e}, energy {first:.4e} -> {last:.4e}, constraint \
          residual {:.2e}, time drift {:.3e} frames, {:.2} s",
-        st.beta,
         st.iterations,
         stop_reason(st.stopped_by),
+        st.beta,
         st.constraint_residual,
         st.max_time_drift,
         result.total_seconds
