@@ -22,6 +22,8 @@
 //! * [`ArapSession`]: space-time ARAP editing — region of interest, frame
 //!   window, [`KeyFrame`]s, [`deform`](ArapSession::deform), `reset`
 //!   ([`ArapOptions`]); [`FrameEditor`] edits one frame statically.
+//! * [`Noise`]: seeded synthetic capture noise (i.i.d. or along normals) for
+//!   robustness tests.
 //! * [`Error`] with a stable [`ErrorKind`] and a message naming the culprit.
 //! * [`io`] reads and writes OBJ frames; [`BarShape`] makes procedural test
 //!   sequences; [`geometry`] has the `[f64; 3]` point type.
@@ -97,6 +99,7 @@ mod error;
 mod factor;
 pub mod geometry;
 pub mod io;
+mod noise;
 mod operator;
 mod quadrature;
 mod sequence;
@@ -115,6 +118,7 @@ pub use connectivity::{Connectivity, NO_TRIANGLE};
 pub use duals::{DualMeasures, QuadratureStats, SpatialDual};
 pub use error::{Error, ErrorKind, Result};
 pub use factor::{Diagonal, Factor, FactorOptions, Ordering, SystemSpec};
+pub use noise::{Noise, NoiseModel, NoiseRng, vertex_normals};
 pub use operator::{Laplacian, LaplacianOptions, space_time_pattern};
 pub use quadrature::Quadrature;
 pub use sequence::{Degeneracies, DegeneratePolicy, MeshSequence, SequenceOptions};

@@ -20,8 +20,9 @@ pub const MAX_DEPTH: u32 = 30;
 /// How the time integrals over each half interval are computed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Quadrature {
-    /// The adaptive Gauss–Legendre rule of SPEC §3.4 (default, `tol = 1e-10`):
-    /// a piece `[a,b]` is accepted when `|Q8 - Q4| <= tol * (b-a)/(1/2) * S`.
+    /// The adaptive Gauss–Legendre rule of SPEC §3.4 rev 3 (default, `tol = 1e-10`):
+    /// a piece `[a,b]` is accepted when
+    /// `|Q8 - Q4| <= tol * max((b-a)/(1/2) * S, E[a,b])`.
     Adaptive {
         /// Relative tolerance `tol > 0`.
         tol: f64,
@@ -170,7 +171,7 @@ pub fn gauss_legendre(n: usize) -> &'static GaussLegendre {
 
 /// One evaluation of `N` integrands: their `value`s and, per component, an
 /// `envelope` whose 8-node integral over the whole interval is the scale `S`
-/// of the acceptance test (SPEC §3.4).
+/// of the acceptance test, and over a piece its own envelope `E` (SPEC §3.4).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample<const N: usize> {
     /// Integrand values.
@@ -233,8 +234,8 @@ pub trait Integrand<const N: usize> {
         sum
     }
     /// `sum_q w_q envelope(x_q)` over `M` points, in point order (called at
-    /// the 8 top-level nodes only, when [`scale_lower_bound`](Self::scale_lower_bound)
-    /// does not settle the test).
+    /// the 8 nodes of a piece, only when [`scale_lower_bound`](Self::scale_lower_bound)
+    /// does not settle the test there).
     fn envelope_sum<const M: usize>(&self, xs: &[f64; M], ws: &[f64; M]) -> [f64; N] {
         let mut sum = [0.0; N];
         for (&x, &w) in xs.iter().zip(ws) {
@@ -245,10 +246,12 @@ pub trait Integrand<const N: usize> {
         }
         sum
     }
-    /// A lower bound of the scale `S` of each component on a piece of width
-    /// `width` with 8-node values `q8`, from these alone (`None`: no cheap
-    /// bound). When the top-level test already passes with it, the envelopes
-    /// need not be evaluated (they cost more than the values).
+    /// A lower bound of the 8-node envelope integral of each component on a
+    /// piece of width `width` with 8-node values `q8`, from these alone
+    /// (`None`: no cheap bound). On the whole interval that integral is the
+    /// scale `S`, on a piece its own envelope `E`: when the test already
+    /// passes with the bound, the envelopes need not be evaluated (they cost
+    /// more than the values).
     fn scale_lower_bound(&self, _q8: &[f64; N], _width: f64) -> Option<[f64; N]> {
         None
     }
@@ -305,11 +308,14 @@ pub fn adaptive<const N: usize>(
 
 /// Adaptive Gauss–Legendre of SPEC §3.4 on `[a, b]` for `N` components at once.
 ///
-/// Scale `S[c]` = 8-node integral of `envelope[c]` over `[a, b]`. A piece
-/// `[x, y]` is accepted for component `c` when
-/// `|Q8[c] - Q4[c]| <= tol * (y - x)/(b - a) * S[c]` (with `b - a = 1/2`, the
-/// SPEC's `(y-x)/(1/2)`), contributing `Q8[c]`; otherwise it is bisected, at most
-/// down to level [`MAX_DEPTH`].
+/// Scale `S[c]` = 8-node integral of `envelope[c]` over `[a, b]`, `E[c]` the
+/// same over the piece. A piece `[x, y]` is accepted for component `c` when
+/// `|Q8[c] - Q4[c]| <= tol * max((y - x)/(b - a) * S[c], E[c])` (rev 3; with
+/// `b - a = 1/2`, the SPEC's `(y-x)/(1/2)`), contributing `Q8[c]`; otherwise it
+/// is bisected, at most down to level [`MAX_DEPTH`]. On the whole interval
+/// `E = S`; on a piece, `E` is evaluated only when neither the width share of
+/// `S` nor the cheap lower bound of `E` ([`Integrand::scale_lower_bound`])
+/// settles the test, which does not change the result: the bound is below `E`.
 pub fn adaptive_integrand<const N: usize>(
     f: &impl Integrand<N>,
     a: f64,
@@ -334,6 +340,7 @@ pub fn adaptive_integrand<const N: usize>(
     let scale = f.envelope_sum(&x8, &w8).map(f64::abs);
     let mut state = Adaptive {
         f,
+        tol,
         // tol * (y-x)/(b-a) * S = (y-x) * bound_per_width
         bound_per_width: scale.map(|s| tol * s / (b - a)),
         sum: [0.0; N],
@@ -349,12 +356,20 @@ pub fn adaptive_integrand<const N: usize>(
 
 struct Adaptive<'a, F, const N: usize> {
     f: &'a F,
+    tol: f64,
     bound_per_width: [f64; N],
     sum: [f64; N],
     depth: u32,
 }
 
 impl<F: Integrand<N>, const N: usize> Adaptive<'_, F, N> {
+    /// Adds an accepted piece's `q8` of component `c`.
+    #[inline]
+    fn accept(&mut self, c: usize, q8: f64, level: u32) {
+        self.sum[c] += q8;
+        self.depth = self.depth.max(level);
+    }
+
     /// Accepts the components of `active` (bit mask) that pass on `[a, b]`,
     /// recursing left then right for the others.
     fn accept_or_split(
@@ -366,16 +381,40 @@ impl<F: Integrand<N>, const N: usize> Adaptive<'_, F, N> {
         q4: [f64; N],
         q8: [f64; N],
     ) -> Result<(), NotConverged> {
+        // First term of the rule: the piece's width share of S.
         let mut rest = 0u32;
         for c in 0..N {
             if active & (1 << c) == 0 {
                 continue;
             }
             if (q8[c] - q4[c]).abs() <= (b - a) * self.bound_per_width[c] {
-                self.sum[c] += q8[c];
-                self.depth = self.depth.max(level);
+                self.accept(c, q8[c], level);
             } else {
                 rest |= 1 << c;
+            }
+        }
+        // Second term, the piece's own envelope E (at the top level E = S, so
+        // the first term has decided): first its cheap lower bound, then E.
+        if rest != 0 && level > 0 {
+            let tol = self.tol;
+            let passes = |c: usize, envelope: f64| (q8[c] - q4[c]).abs() <= tol * envelope;
+            if let Some(low) = self.f.scale_lower_bound(&q8, b - a) {
+                for c in 0..N {
+                    if rest & (1 << c) != 0 && passes(c, BOUND_MARGIN * low[c]) {
+                        rest &= !(1 << c);
+                        self.accept(c, q8[c], level);
+                    }
+                }
+            }
+            if rest != 0 {
+                let (x8, w8) = mapped::<8>(a, b);
+                let envelope = self.f.envelope_sum(&x8, &w8).map(f64::abs);
+                for c in 0..N {
+                    if rest & (1 << c) != 0 && passes(c, envelope[c]) {
+                        rest &= !(1 << c);
+                        self.accept(c, q8[c], level);
+                    }
+                }
             }
         }
         if rest == 0 {
@@ -469,6 +508,24 @@ mod tests {
         let r = adaptive(&sample1(|x| x.cos(), |x| x.cos()), 0.0, 0.5, 1e-10).unwrap();
         assert_eq!(r.depth, 0);
         assert!((r.value[0] - 0.5f64.sin()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_spike_far_above_the_scale_converges_to_its_own_envelope() {
+        // A Lorentzian of width 1e-8 at 0.2: at the pieces that resolve it the
+        // width share of S asks for an absolute accuracy of ~1e-9, below the
+        // rounding of Q8 (~1e8 eps = 2e-8); its own envelope E asks for
+        // ~1e-10 * 1e8. Rev 3 converges, rev 2 (E left out) would not.
+        let e = 1e-8;
+        let f = |x: f64| 1.0 / ((x - 0.2).powi(2) + e * e);
+        let exact = ((0.3f64 / e).atan() + (0.2f64 / e).atan()) / e;
+        let r = adaptive(&sample1(f, f), 0.0, 0.5, 1e-10).unwrap();
+        assert!(r.depth > 20 && r.depth < MAX_DEPTH, "depth {}", r.depth);
+        assert!(
+            ((r.value[0] - exact) / exact).abs() < 1e-9,
+            "{} vs {exact}",
+            r.value[0]
+        );
     }
 
     #[test]

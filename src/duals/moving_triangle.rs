@@ -283,9 +283,27 @@ mod tests {
                 (q0, q1)
             })
             .collect();
+        // Flips: one corner crosses the opposite edge during the interval (the
+        // normal reverses, the cotangent spikes far above S): the pieces that
+        // resolve the spike are accepted by their own envelope E, mostly via
+        // the cheap bound.
+        cases.extend((0..1500).map(|n| {
+            let q0: [Vec3; 3] = std::array::from_fn(|_| [uniform(), uniform(), 0.3 * uniform()]);
+            let mut q1 = q0.map(|p| p.map(|x| x + 0.01 * uniform()));
+            let c = n % 3;
+            let (a, b) = (q0[(c + 1) % 3], q0[(c + 2) % 3]);
+            let e = sub(b, a);
+            let r = sub(q0[c], a);
+            let t = dot(r, e) / dot(e, e);
+            // Reflect across the opposite edge's line, plus an out-of-line
+            // offset of 10^-(1..7) so that |n| dips but does not vanish.
+            let offset = 10f64.powi(-(1 + n as i32 % 7)) * uniform();
+            q1[c] = std::array::from_fn(|x| 2.0 * (a[x] + t * e[x]) - q0[c][x] + offset);
+            (q0, q1)
+        }));
         let right = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
         cases.push((right, right.map(|p| p.map(|x| 2.0 * x))));
-        let (mut fast, mut bisected) = (0, 0);
+        let (mut fast, mut bisected, mut deepest) = (0, 0, 0);
         for (q0, q1) in cases {
             let t = MovingTriangle::new(q0, q1);
             for (l0, l1) in HALVES {
@@ -300,6 +318,7 @@ mod tests {
                     (Ok(a), Ok(b)) => {
                         assert_eq!(a.depth, b.depth);
                         assert_eq!(a.value.map(f64::to_bits), b.value.map(f64::to_bits));
+                        deepest = deepest.max(a.depth);
                         if a.depth == 0 {
                             fast += 1;
                         } else {
@@ -311,10 +330,10 @@ mod tests {
                 }
             }
         }
-        // Both paths were exercised.
+        // Both paths were exercised, and flips bisect deeply.
         assert!(
-            fast > 100 && bisected > 10,
-            "{fast} accepted at once, {bisected} bisected"
+            fast > 100 && bisected > 1000 && deepest > 12,
+            "{fast} accepted at once, {bisected} bisected, deepest {deepest}"
         );
     }
 }
