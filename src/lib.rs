@@ -22,6 +22,8 @@
 //! * [`ArapSession`]: space-time ARAP editing — region of interest, frame
 //!   window, [`KeyFrame`]s, [`deform`](ArapSession::deform), `reset`
 //!   ([`ArapOptions`]); [`FrameEditor`] edits one frame statically.
+//! * [`smooth`]: space-time smoothing of the positions, `(M - t W) X' = M X`
+//!   ([`SmoothingOptions`], held vertices and frames in [`Held`]).
 //! * [`Noise`]: seeded synthetic capture noise (i.i.d. or along normals) for
 //!   robustness tests.
 //! * [`Error`] with a stable [`ErrorKind`] and a message naming the culprit.
@@ -103,6 +105,7 @@ mod noise;
 mod operator;
 mod quadrature;
 mod sequence;
+mod smoothing;
 mod sparse;
 mod synthetic;
 #[cfg(test)]
@@ -122,6 +125,10 @@ pub use noise::{Noise, NoiseModel, NoiseRng, vertex_normals};
 pub use operator::{Laplacian, LaplacianOptions, space_time_pattern};
 pub use quadrature::Quadrature;
 pub use sequence::{Degeneracies, DegeneratePolicy, MeshSequence, SequenceOptions};
+pub use smoothing::{
+    Held, Restoration, Smoothed, SmoothingOptions, SmoothingStep, frame_area, frame_volume, smooth,
+    smooth_with_progress,
+};
 pub use sparse::{CsrMatrix, SparsityPattern};
 pub use synthetic::{BarShape, BarTessellation};
 pub use weighting::{DEFAULT_GAUSSIAN_RADIUS, DEFAULT_GAUSSIAN_SIGMA, TemporalBand, Weighting};
