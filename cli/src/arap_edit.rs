@@ -7,7 +7,9 @@ use std::time::Instant;
 
 use meshseq::MeshSequence;
 use meshseq::geometry::Vec3;
-use meshseq::{ArapOptions, ArapSession, ArapStats, KeyFrame};
+use meshseq::{
+    ArapOptions, ArapSession, ArapStats, DegeneratePolicy, KeyFrame, Laplacian, LaplacianOptions,
+};
 
 use crate::error::{CliError, CliResult};
 use crate::progress::IterationBar;
@@ -21,6 +23,8 @@ pub struct EditPlan {
     /// Region of interest (`None`: all vertices).
     pub roi: Option<Vec<u32>>,
     pub key_frames: Vec<KeyFrame>,
+    /// Degenerate triangles in the operator (the sequence was loaded with the same policy).
+    pub degenerate: DegeneratePolicy,
 }
 
 /// What an edit produced.
@@ -61,7 +65,16 @@ pub fn check_plan(seq: &MeshSequence, plan: &EditPlan) -> CliResult<()> {
 pub fn run(seq: &Arc<MeshSequence>, plan: &EditPlan, label: &str) -> CliResult<EditResult> {
     check_plan(seq, plan)?;
     let start = Instant::now();
-    let mut session = ArapSession::new(seq.clone(), plan.options)?;
+    let lap = Laplacian::new(
+        seq.clone(),
+        &LaplacianOptions {
+            beta: plan.options.beta,
+            weighting: plan.options.weighting,
+            degenerate: plan.degenerate,
+            ..LaplacianOptions::default()
+        },
+    )?;
+    let mut session = ArapSession::with_laplacian(&lap, plan.options)?;
     session.set_region_of_interest(plan.roi.as_deref())?;
     session.set_window(plan.window.0, plan.window.1)?;
     session.set_key_frames(plan.key_frames.clone())?;

@@ -26,6 +26,9 @@ pub enum Command {
     Laplacian(LaplacianArgs),
     /// Counts, validation, bounding box and motion of an OBJ sequence.
     Info(InfoArgs),
+    /// Space-time smoothing of an OBJ sequence: (M - t W) X' = M X per coordinate,
+    /// t = strength x (mean edge length)^2.
+    Smooth(SmoothArgs),
     /// The paper's Fig. 4: one edit of an unevenly tessellated bending bar with
     /// each weighting scheme, side by side, with the edge-length distortion of
     /// each (no input files needed).
@@ -102,6 +105,8 @@ pub struct EditArgs {
     pub view: ViewAxis,
     #[command(flatten)]
     pub weighting: WeightingArgs,
+    #[command(flatten)]
+    pub degenerate: DegenerateArgs,
 }
 
 #[derive(Debug, clap::Args)]
@@ -123,6 +128,66 @@ pub struct LaplacianArgs {
     pub out: PathBuf,
     #[command(flatten)]
     pub weighting: WeightingArgs,
+    #[command(flatten)]
+    pub degenerate: DegenerateArgs,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct SmoothArgs {
+    /// Folder of OBJ frames.
+    pub seq_dir: PathBuf,
+    /// Dimensionless strength >= 0: t = strength x (mean edge length)^2.
+    #[arg(long, value_name = "S", value_parser = parse_strength, allow_negative_numbers = true)]
+    pub strength: f64,
+    /// Time scale of the space-time metric, > 0.
+    #[arg(long, value_name = "B", default_value_t = 1.0, value_parser = parse_beta, allow_negative_numbers = true)]
+    pub beta: f64,
+    /// Implicit steps (>= 1), the operator re-assembled on the current result
+    /// before each step after the first.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = parse_iterations)]
+    pub iterations: usize,
+    /// Spatial dual cells of the operator.
+    #[arg(long, value_enum, default_value_t = DualArg::Cotangent)]
+    pub dual: DualArg,
+    /// Rescale each frame to its input volume (closed meshes) or area (open meshes).
+    #[arg(long)]
+    pub restore_volume: bool,
+    /// Frames held where they are, comma-separated (e.g. 0,12).
+    #[arg(long, value_name = "K,K,...", value_delimiter = ',')]
+    pub hold_frames: Vec<u32>,
+    /// Output folder (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// View direction of the contact sheet (looking along -AXIS).
+    #[arg(long, value_enum, default_value_t = ViewAxis::Z)]
+    pub view: ViewAxis,
+    #[command(flatten)]
+    pub degenerate: DegenerateArgs,
+}
+
+/// What to do with degenerate triangles when building a sequence.
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct DegenerateArgs {
+    /// Triangles with zero area in a frame or collapsing between two frames:
+    /// fail (a named error, default) or skip (zero weight in the operator).
+    #[arg(long, value_enum, default_value_t = DegenerateArg::Fail)]
+    pub degenerate: DegenerateArg,
+}
+
+impl DegenerateArgs {
+    /// The library's policy.
+    pub fn policy(&self) -> meshseq::DegeneratePolicy {
+        match self.degenerate {
+            DegenerateArg::Fail => meshseq::DegeneratePolicy::Fail,
+            DegenerateArg::Skip => meshseq::DegeneratePolicy::Skip,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DegenerateArg {
+    Fail,
+    Skip,
 }
 
 #[derive(Debug, clap::Args)]
@@ -166,6 +231,24 @@ fn parse_beta(s: &str) -> Result<f64, String> {
         Ok(b) if b.is_finite() && b > 0.0 => Ok(b),
         Ok(b) => Err(format!("beta must be finite and > 0, got {b}")),
         Err(_) => Err(format!("'{s}' is not a number")),
+    }
+}
+
+/// A finite strength >= 0.
+fn parse_strength(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+        Ok(x) => Err(format!("the strength must be finite and >= 0, got {x}")),
+        Err(_) => Err(format!("'{s}' is not a number")),
+    }
+}
+
+/// At least one step.
+fn parse_iterations(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if n >= 1 => Ok(n),
+        Ok(_) => Err("the number of iterations must be >= 1".into()),
+        Err(_) => Err(format!("'{s}' is not a whole number")),
     }
 }
 

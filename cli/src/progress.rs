@@ -1,5 +1,5 @@
-//! The ARAP progress bar: iteration and energy on a terminal, nothing when
-//! stderr is redirected (logs and tests stay clean).
+//! Progress bars: ARAP iterations (with the energy) and smoothing steps, on a
+//! terminal; nothing when stderr is redirected (logs and tests stay clean).
 
 use std::io::IsTerminal;
 
@@ -39,6 +39,46 @@ impl IterationBar {
             "energy {:.4e}  largest change {:.2e}",
             p.energy, p.max_change
         ));
+        true
+    }
+
+    /// Removes the bar.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+/// A bar over a fixed number of steps (smoothing); hidden unless stderr is a
+/// terminal.
+pub struct StepBar {
+    bar: ProgressBar,
+}
+
+impl StepBar {
+    /// A bar for `steps` steps, prefixed by `label`.
+    pub fn new(label: &str, steps: usize) -> Self {
+        let bar = ProgressBar::with_draw_target(
+            Some(steps as u64),
+            if std::io::stderr().is_terminal() {
+                ProgressDrawTarget::stderr()
+            } else {
+                ProgressDrawTarget::hidden()
+            },
+        );
+        // The template is a constant, so it always parses.
+        if let Ok(style) =
+            ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} steps  {elapsed}")
+        {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar.set_prefix(label.to_string());
+        bar.tick();
+        StepBar { bar }
+    }
+
+    /// Shows `done` finished steps; always lets the work go on.
+    pub fn update(&self, done: usize) -> bool {
+        self.bar.set_position(done as u64);
         true
     }
 

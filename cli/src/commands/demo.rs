@@ -50,6 +50,7 @@ pub fn run(args: &DemoArgs) -> CliResult<()> {
             window: (0, FRAMES - 1),
             roi: edit.roi.clone(),
             key_frames: resolved.key_frames.clone(),
+            degenerate: meshseq::DegeneratePolicy::Fail,
         };
         let result = arap_edit::run(&seq, &plan, &format!("beta {beta}"))?;
         sequence_io::stage_frames(

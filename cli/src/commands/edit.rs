@@ -4,8 +4,8 @@
 
 use std::path::Path;
 
+use meshseq::MeshSequence;
 use meshseq::{ArapOptions, ArapStats, TimeMode};
-use meshseq::{DegeneratePolicy, MeshSequence};
 use serde_json::json;
 
 use crate::arap_edit::{self, EditPlan, EditResult};
@@ -21,7 +21,7 @@ use crate::weighting::describe;
 pub fn run(args: &EditArgs) -> CliResult<()> {
     let weighting = args.weighting.weighting()?;
     let file = edit_file::read(&args.edit)?;
-    let seq = sequence_io::load(&args.seq_dir, DegeneratePolicy::Fail)?;
+    let seq = sequence_io::load(&args.seq_dir, args.degenerate.policy())?;
     let base_dir = args.edit.parent().unwrap_or(Path::new("."));
     let resolved = edit_file::resolve_key_frames(&file.key_frames, &seq, base_dir)
         .map_err(|e| e.context(args.edit.display()))?;
@@ -138,6 +138,7 @@ fn plan(
         window,
         roi: file.roi.clone(),
         key_frames,
+        degenerate: args.degenerate.policy(),
     };
     arap_edit::check_plan(seq, &plan)?;
     Ok(plan)

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use meshseq::{DegeneratePolicy, Laplacian, LaplacianOptions, SpatialDual};
+use meshseq::{Laplacian, LaplacianOptions, SpatialDual};
 
 use crate::cli::{DualArg, LaplacianArgs, MatrixArg};
 use crate::error::CliResult;
@@ -14,7 +14,8 @@ use crate::weighting::describe;
 
 pub fn run(args: &LaplacianArgs) -> CliResult<()> {
     let weighting = args.weighting.weighting()?;
-    let seq = sequence_io::load(&args.seq_dir, DegeneratePolicy::Fail)?;
+    let degenerate = args.degenerate.policy();
+    let seq = sequence_io::load(&args.seq_dir, degenerate)?;
     let spatial_dual = match args.dual {
         DualArg::Cotangent => SpatialDual::Cotangent,
         DualArg::Barycentric => SpatialDual::Barycentric,
@@ -23,6 +24,7 @@ pub fn run(args: &LaplacianArgs) -> CliResult<()> {
         beta: args.beta,
         spatial_dual,
         weighting,
+        degenerate,
         ..LaplacianOptions::default()
     };
     let (v, k) = (seq.n_vertices(), seq.n_frames());

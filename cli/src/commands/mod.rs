@@ -5,6 +5,7 @@ mod demo;
 mod edit;
 mod info;
 mod laplacian;
+mod smooth;
 
 use crate::cli::{Cli, Command};
 use crate::error::CliResult;
@@ -16,6 +17,7 @@ pub fn run(cli: Cli) -> CliResult<()> {
         Command::Edit(args) => edit::run(&args),
         Command::Laplacian(args) => laplacian::run(&args),
         Command::Info(args) => info::run(&args),
+        Command::Smooth(args) => smooth::run(&args),
         Command::CompareWeights(args) => compare_weights::run(&args),
     }
 }
