@@ -469,3 +469,24 @@ TEST(Weighting, GaussianBandThroughTheWrapper) {
       },
       meshseq::Error);
 }
+
+TEST(Smoothing, HeldFramesStayAndBadOptionsThrow) {
+  const TriangleMesh f0 = bending_tube(0.0), f1 = bending_tube(0.3), f2 = bending_tube(0.6),
+                     f3 = bending_tube(1.0);
+  const meshseq::Sequence seq = make_sequence({&f0, &f1, &f2, &f3}, {0.0, 1.0, 2.0, 3.0});
+  meshseq_smoothing_options o = meshseq::Sequence::default_smoothing_options();
+  EXPECT_EQ(o.iterations, 1u);
+  EXPECT_EQ(o.strength, 1.0);
+  o.strength = 0.5;
+  const std::vector<std::uint32_t> frames = {2};
+  const meshseq::Sequence out = seq.smoothed(o, {}, frames);
+  EXPECT_EQ(out.frame_positions(2), seq.frame_positions(2));
+  EXPECT_NE(out.frame_positions(1), seq.frame_positions(1));
+  o.strength = -1.0;
+  EXPECT_THROW(
+      {
+        const meshseq::Sequence bad = seq.smoothed(o);
+        (void)bad;
+      },
+      meshseq::Error);
+}

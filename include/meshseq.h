@@ -523,6 +523,51 @@ typedef struct meshseq_sequence_options {
 } meshseq_sequence_options;
 
 /**
+ * Options of meshseq_smooth(). Initialise with meshseq_smoothing_options_default(), then
+ * change fields. Read during the call only. An enum field outside its MESHSEQ_ family is
+ * MESHSEQ_ERR_INVALID_ARGUMENT, naming the field.
+ */
+typedef struct meshseq_smoothing_options {
+    /**
+     * `sizeof(meshseq_smoothing_options)`, set by meshseq_smoothing_options_default().
+     */
+    size_t struct_size;
+    /**
+     * Dimensionless strength, finite and >= 0 (default 1): t = strength * l^2, l the input's
+     * mean edge length (length unit squared). 0 returns a copy of the input.
+     */
+    double strength;
+    /**
+     * Time scale of the operator's metric, finite and > 0 (default 1), in (length unit / time
+     * unit)^2.
+     */
+    double beta;
+    /**
+     * Number of implicit steps, >= 1 (default 1).
+     */
+    uint32_t iterations;
+    /**
+     * Nonzero (default): re-assemble the operator on the current result before each step after
+     * the first; 0: reuse the first step's factorisation.
+     */
+    uint32_t reassemble;
+    /**
+     * MESHSEQ_SPATIAL_DUAL_COTANGENT (default) or MESHSEQ_SPATIAL_DUAL_BARYCENTRIC.
+     */
+    uint32_t spatial_dual;
+    /**
+     * MESHSEQ_DEGENERATE_FAIL (default) or MESHSEQ_DEGENERATE_SKIP: degenerate triangles in the
+     * operator and in the validation of the result.
+     */
+    uint32_t degenerate_policy;
+    /**
+     * Nonzero: rescale each frame's free vertices about their centroid to the input frame's
+     * enclosed volume (closed meshes) or surface area (open meshes); 0 (default): no restoration.
+     */
+    uint32_t restore_volume;
+} meshseq_smoothing_options;
+
+/**
  * Success.
  */
 #define MESHSEQ_OK 0
@@ -1697,6 +1742,46 @@ meshseq_status meshseq_sequence_bounding_box(const struct meshseq_sequence *sequ
 meshseq_status meshseq_sequence_degenerate_counts(const struct meshseq_sequence *sequence,
                                                   size_t *n_zero_area,
                                                   size_t *n_collapsing);
+
+/**
+ * Fills `opts` with the defaults (and sets `opts->struct_size`).
+ *
+ * @param opts Out: the options to initialise (every field is written). Must not be NULL.
+ * @return MESHSEQ_OK, MESHSEQ_ERR_NULL_ARGUMENT or MESHSEQ_ERR_INTERNAL.
+ */
+meshseq_status meshseq_smoothing_options_default(struct meshseq_smoothing_options *opts);
+
+/**
+ * Space-time smoothing: solves `(M - t W) X' = M X` for each coordinate (the factor of the
+ * free unknowns shared by the three), `t = strength * l^2` with l the input's mean edge
+ * length, `iterations` times; held vertices and frames keep their positions.
+ *
+ * @param sequence        The input (borrowed for the call, not changed). Must not be NULL.
+ * @param opts            Options (read during the call only), or NULL for the defaults.
+ * @param held_vertices   #n_held_vertices vertex indices < V held in every frame (any order,
+ *                        repeats allowed; borrowed for the call); may be NULL when
+ *                        n_held_vertices is 0.
+ * @param n_held_vertices Number of entries of held_vertices.
+ * @param held_frames     #n_held_frames frame indices < K held entirely (borrowed for the
+ *                        call); may be NULL when n_held_frames is 0.
+ * @param n_held_frames   Number of entries of held_frames.
+ * @param out             Out: the smoothed sequence (same connectivity and times), owned by
+ *                        the caller (release with meshseq_sequence_free()). Must not be NULL;
+ *                        written only on success.
+ * @return MESHSEQ_OK; MESHSEQ_ERR_INVALID_ARGUMENT (strength, beta, iterations, an enum field
+ *         or struct_size; the message names it); MESHSEQ_ERR_INDEX_OUT_OF_RANGE (a held vertex
+ *         or frame, named); MESHSEQ_ERR_ZERO_AREA_TRIANGLE, MESHSEQ_ERR_COLLAPSING_TRIANGLE
+ *         (in the input or the result, under the fail policy); MESHSEQ_ERR_NOT_POSITIVE_DEFINITE;
+ *         MESHSEQ_ERR_NULL_ARGUMENT; MESHSEQ_ERR_SIZE_OVERFLOW; MESHSEQ_ERR_OUT_OF_MEMORY;
+ *         MESHSEQ_ERR_POISONED (the sequence); MESHSEQ_ERR_INTERNAL.
+ */
+meshseq_status meshseq_smooth(const struct meshseq_sequence *sequence,
+                              const struct meshseq_smoothing_options *opts,
+                              const uint32_t *held_vertices,
+                              size_t n_held_vertices,
+                              const uint32_t *held_frames,
+                              size_t n_held_frames,
+                              struct meshseq_sequence **out);
 
 #ifdef __cplusplus
 }  // extern "C"

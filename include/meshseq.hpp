@@ -187,6 +187,24 @@ public:
         return {lo, hi};
     }
 
+    /// Options initialised by meshseq_smoothing_options_default().
+    static meshseq_smoothing_options default_smoothing_options() {
+        meshseq_smoothing_options o;
+        check(meshseq_smoothing_options_default(&o));
+        return o;
+    }
+
+    /// Space-time smoothing (meshseq_smooth()): a new sequence, with `held_vertices` (< V)
+    /// held in every frame and `held_frames` (< K) held entirely.
+    Sequence smoothed(const meshseq_smoothing_options &options = default_smoothing_options(),
+                      View<std::uint32_t> held_vertices = {},
+                      View<std::uint32_t> held_frames = {}) const {
+        meshseq_sequence *out = nullptr;
+        check(meshseq_smooth(get(), &options, held_vertices.data, held_vertices.size,
+                             held_frames.data, held_frames.size, &out));
+        return Sequence(out);
+    }
+
     /// The C handle (borrowed; valid while this object lives).
     const meshseq_sequence *get() const noexcept { return h_.get(); }
 

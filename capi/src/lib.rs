@@ -11,7 +11,7 @@
 //! `MESHSEQ_ERR_INTERNAL` and poison the handle involved.
 //!
 //! One file per handle: [`sequence`], [`laplacian`], [`factor`], [`arap`]
-//! (with [`key_frame`]'s options); [`status`] holds the codes and [`threads`]
+//! (with [`key_frame`]'s options), and [`smoothing`] (a new sequence); [`status`] holds the codes and [`threads`]
 //! the thread pool.
 #![allow(non_camel_case_types)]
 
@@ -24,6 +24,7 @@ pub mod laplacian;
 mod last_error;
 mod raw;
 pub mod sequence;
+pub mod smoothing;
 pub mod status;
 mod threads;
 mod versioned;

@@ -8,6 +8,7 @@ mod concurrency;
 mod faults;
 mod oom;
 mod operator;
+mod smoothing;
 mod struct_size;
 mod support;
 mod weighting;

@@ -1,0 +1,120 @@
+//! meshseq_smooth through the C ABI: the result equals the library's, held
+//! frames stay, bad options and indices are named errors with `out` untouched.
+
+use std::ptr;
+use std::sync::Arc;
+
+use crate::sequence::*;
+use crate::smoothing::*;
+use crate::status::*;
+use meshseq::{BarShape, Held, SmoothingOptions, smooth};
+
+use super::support::{last_message, sequence_handle};
+
+fn frame(seq: *const meshseq_sequence, k: usize, v: usize) -> Vec<f64> {
+    let mut out = vec![0.0; 3 * v];
+    assert_eq!(
+        meshseq_sequence_frame_positions_f64(seq, k, out.as_mut_ptr(), out.len()),
+        MESHSEQ_OK
+    );
+    out
+}
+
+#[test]
+fn smoothing_matches_the_library_and_checks_its_arguments() {
+    let bar = BarShape {
+        n_around: 8,
+        n_along: 6,
+        ..Default::default()
+    };
+    let rust = Arc::new(bar.bending_sequence(4, 1.0).unwrap());
+    let seq = sequence_handle(&rust);
+    let mut opts = meshseq_smoothing_options {
+        struct_size: 0,
+        strength: 0.0,
+        beta: 0.0,
+        iterations: 0,
+        reassemble: 0,
+        spatial_dual: 0,
+        degenerate_policy: 0,
+        restore_volume: 0,
+    };
+    assert_eq!(meshseq_smoothing_options_default(&mut opts), MESHSEQ_OK);
+    assert_eq!(
+        opts.struct_size,
+        std::mem::size_of::<meshseq_smoothing_options>()
+    );
+    opts.strength = 0.5;
+    opts.iterations = 2;
+    let held = [1u32];
+    let mut out = ptr::null_mut();
+    assert_eq!(
+        meshseq_smooth(seq, &opts, ptr::null(), 0, held.as_ptr(), 1, &mut out),
+        MESHSEQ_OK
+    );
+    let want = smooth(
+        &rust,
+        &SmoothingOptions {
+            strength: 0.5,
+            iterations: 2,
+            ..Default::default()
+        },
+        &Held {
+            vertices: &[],
+            frames: &[1],
+        },
+    )
+    .unwrap();
+    let v = rust.n_vertices();
+    for k in 0..rust.n_frames() {
+        assert_eq!(frame(out, k, v), want.sequence.frame(k).as_flattened());
+    }
+    assert_eq!(frame(out, 1, v), rust.frame(1).as_flattened());
+    meshseq_sequence_free(out);
+
+    // Errors: nothing written to `out`.
+    let sentinel = 0x10 as *mut meshseq_sequence;
+    let mut out = sentinel;
+    let mut bad = opts;
+    bad.strength = -1.0;
+    assert_eq!(
+        meshseq_smooth(seq, &bad, ptr::null(), 0, ptr::null(), 0, &mut out),
+        MESHSEQ_ERR_INVALID_ARGUMENT
+    );
+    assert!(last_message().contains("strength"), "{}", last_message());
+    let mut bad = opts;
+    bad.spatial_dual = 7;
+    assert_eq!(
+        meshseq_smooth(seq, &bad, ptr::null(), 0, ptr::null(), 0, &mut out),
+        MESHSEQ_ERR_INVALID_ARGUMENT
+    );
+    assert!(last_message().contains("spatial_dual"));
+    let far = [1000u32];
+    assert_eq!(
+        meshseq_smooth(seq, &opts, far.as_ptr(), 1, ptr::null(), 0, &mut out),
+        MESHSEQ_ERR_INDEX_OUT_OF_RANGE
+    );
+    assert!(last_message().contains("held vertex 0 is 1000"));
+    assert_eq!(
+        meshseq_smooth(seq, &opts, ptr::null(), 1, ptr::null(), 0, &mut out),
+        MESHSEQ_ERR_NULL_ARGUMENT
+    );
+    assert_eq!(
+        meshseq_smooth(ptr::null(), &opts, ptr::null(), 0, ptr::null(), 0, &mut out),
+        MESHSEQ_ERR_NULL_ARGUMENT
+    );
+    assert_eq!(out, sentinel);
+    assert_eq!(
+        meshseq_smooth(
+            seq,
+            ptr::null(),
+            ptr::null(),
+            0,
+            ptr::null(),
+            0,
+            ptr::null_mut()
+        ),
+        MESHSEQ_ERR_NULL_ARGUMENT
+    );
+    meshseq_sequence_free(seq);
+}
