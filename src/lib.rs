@@ -25,6 +25,10 @@
 //! * [`Spectrum`]: the `k` smallest eigenpairs of `-W phi = lambda M phi`
 //!   (shift-invert block Lanczos on the factor, [`SpectrumOptions`]), with
 //!   spectral filtering, heat-kernel signatures and projection coefficients.
+//! * [`smooth`]: space-time smoothing of the positions, `(M - t W) X' = M X`
+//!   ([`SmoothingOptions`], held vertices and frames in [`Held`]).
+//! * [`Noise`]: seeded synthetic capture noise (i.i.d. or along normals) for
+//!   robustness tests.
 //! * [`Error`] with a stable [`ErrorKind`] and a message naming the culprit.
 //! * [`io`] reads and writes OBJ frames; [`BarShape`] makes procedural test
 //!   sequences; [`geometry`] has the `[f64; 3]` point type.
@@ -100,9 +104,11 @@ mod error;
 mod factor;
 pub mod geometry;
 pub mod io;
+mod noise;
 mod operator;
 mod quadrature;
 mod sequence;
+mod smoothing;
 mod sparse;
 mod spectrum;
 mod synthetic;
@@ -119,9 +125,14 @@ pub use connectivity::{Connectivity, NO_TRIANGLE};
 pub use duals::{DualMeasures, QuadratureStats, SpatialDual};
 pub use error::{Error, ErrorKind, Result};
 pub use factor::{Diagonal, Factor, FactorOptions, Ordering, SystemSpec};
+pub use noise::{Noise, NoiseModel, NoiseRng, vertex_normals};
 pub use operator::{Laplacian, LaplacianOptions, space_time_pattern};
 pub use quadrature::Quadrature;
 pub use sequence::{Degeneracies, DegeneratePolicy, MeshSequence, SequenceOptions};
+pub use smoothing::{
+    Held, Restoration, Smoothed, SmoothingOptions, SmoothingStep, frame_area, frame_volume, smooth,
+    smooth_with_progress,
+};
 pub use sparse::{CsrMatrix, SparsityPattern};
 pub use spectrum::{
     DEFAULT_BLOCK_SIZE, DEFAULT_MAX_RESTARTS, DEFAULT_SHIFT_SCALE, DEFAULT_SPECTRUM_TOLERANCE,

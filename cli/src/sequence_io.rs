@@ -75,18 +75,19 @@ pub fn load_input(
     }
 }
 
-/// Stages `dir/edited.mdd` or `dir/edited.pc2`: `positions` (`K x V`,
+/// Stages `dir/STEM.mdd` or `dir/STEM.pc2`: `positions` (`K x V`,
 /// frame-major) as a cache in `format` with `timing`; returns its file name.
 pub fn stage_cache(
     out: &mut StagedOutput,
     dir: &Path,
+    stem: &str,
     seq: &MeshSequence,
     positions: &[Vec3],
     format: CacheFormat,
     timing: &CacheTiming,
 ) -> CliResult<String> {
     let cache = PointCache::from_positions(seq.n_vertices(), positions, timing.clone())?;
-    let name = format!("edited.{}", format.extension());
+    let name = format!("{stem}.{}", format.extension());
     out.write(&dir.join(&name), &cache.to_bytes(format)?)?;
     Ok(name)
 }

@@ -6,8 +6,8 @@
 
 use std::path::Path;
 
+use meshseq::MeshSequence;
 use meshseq::{ArapOptions, ArapStats, StopReason, TimeMode};
-use meshseq::{DegeneratePolicy, MeshSequence};
 use serde_json::json;
 
 use crate::arap_edit::{self, EditPlan, EditResult};
@@ -23,7 +23,7 @@ use crate::weighting::describe;
 pub fn run(args: &EditArgs) -> CliResult<()> {
     let weighting = args.weighting.weighting()?;
     let file = edit_file::read(&args.edit)?;
-    let (seq, source) = sequence_io::load_input(&args.input, DegeneratePolicy::Fail)?;
+    let (seq, source) = sequence_io::load_input(&args.input, args.degenerate.policy())?;
     let base_dir = args.edit.parent().unwrap_or(Path::new("."));
     let resolved = edit_file::resolve_key_frames(&file.key_frames, &seq, base_dir)
         .map_err(|e| e.context(args.edit.display()))?;
@@ -37,6 +37,7 @@ pub fn run(args: &EditArgs) -> CliResult<()> {
         sequence_io::Source::Cache { format, timing, .. } => Some(sequence_io::stage_cache(
             &mut out,
             &args.out,
+            "edited",
             &seq,
             &result.positions,
             *format,
@@ -159,6 +160,7 @@ fn plan(
         window,
         roi: file.roi.clone(),
         key_frames,
+        degenerate: args.degenerate.policy(),
     };
     arap_edit::check_plan(seq, &plan)?;
     Ok(plan)

@@ -4,7 +4,7 @@
 //! frames, a glTF animation, a before/after contact sheet and a report.
 
 use meshseq::geometry::Vec3;
-use meshseq::{DegeneratePolicy, Laplacian, LaplacianOptions, Spectrum, SpectrumOptions};
+use meshseq::{Laplacian, LaplacianOptions, Spectrum, SpectrumOptions};
 
 use crate::cli::FilterArgs;
 use crate::contact_sheet::{self, EDITED, ORIGINAL, Row};
@@ -23,9 +23,11 @@ pub fn run(args: &FilterArgs) -> CliResult<()> {
     {
         return Err(CliError::runtime("--cutoff must be a number, got NaN"));
     }
-    let seq = sequence_io::load(&args.seq_dir, DegeneratePolicy::Fail)?;
+    let degenerate = args.degenerate.policy();
+    let (seq, source) = sequence_io::load_input(&args.input, degenerate)?;
     let options = LaplacianOptions {
         beta: args.beta,
+        degenerate,
         ..LaplacianOptions::default()
     };
     let lap = Laplacian::new(seq.clone(), &options)?;
@@ -69,12 +71,16 @@ pub fn run(args: &FilterArgs) -> CliResult<()> {
 
     let mut out = StagedOutput::new();
     out.create_dir(&args.out)?;
-    sequence_io::stage_frames(&mut out, &args.out, &seq, &filtered)?;
-    let name = args
-        .seq_dir
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "sequence".into());
+    let cache_name = match &source {
+        sequence_io::Source::Cache { format, timing, .. } => Some(sequence_io::stage_cache(
+            &mut out, &args.out, "filtered", &seq, &filtered, *format, timing,
+        )?),
+        sequence_io::Source::Folder(_) => None,
+    };
+    if cache_name.is_none() || args.obj_frames {
+        sequence_io::stage_frames(&mut out, &args.out, &seq, &filtered)?;
+    }
+    let name = source.name();
     let glb = glb::glb_bytes(
         &filtered,
         seq.connectivity().triangles(),
@@ -99,7 +105,8 @@ pub fn run(args: &FilterArgs) -> CliResult<()> {
     out.write(&args.out.join("contact-sheet.png"), &sheet.to_png())?;
     let r = spectrum.report();
     let report = serde_json::json!({
-        "sequence": args.seq_dir.display().to_string(),
+        "sequence": source.path().display().to_string(),
+        "cache": cache_name,
         "beta": args.beta,
         "k": spectrum.k(),
         "cutoff": args.cutoff,

@@ -6,6 +6,7 @@ mod edit;
 mod filter;
 mod info;
 mod laplacian;
+mod smooth;
 mod spectrum;
 
 use crate::cli::{Cli, Command};
@@ -18,6 +19,7 @@ pub fn run(cli: Cli) -> CliResult<()> {
         Command::Edit(args) => edit::run(&args),
         Command::Laplacian(args) => laplacian::run(&args),
         Command::Info(args) => info::run(&args),
+        Command::Smooth(args) => smooth::run(&args),
         Command::CompareWeights(args) => compare_weights::run(&args),
         Command::Spectrum(args) => spectrum::run(&args),
         Command::Filter(args) => filter::run(&args),

@@ -6,9 +6,7 @@
 use std::time::Instant;
 
 use meshseq::geometry::Vec3;
-use meshseq::{
-    DegeneratePolicy, Laplacian, LaplacianOptions, MeshSequence, Spectrum, SpectrumOptions,
-};
+use meshseq::{Laplacian, LaplacianOptions, MeshSequence, Spectrum, SpectrumOptions};
 
 use crate::cli::SpectrumArgs;
 use crate::contact_sheet::tile_size;
@@ -27,9 +25,11 @@ const SHOWN_FRAMES: usize = 6;
 
 pub fn run(args: &SpectrumArgs) -> CliResult<()> {
     let start = Instant::now();
-    let seq = sequence_io::load(&args.seq_dir, DegeneratePolicy::Fail)?;
+    let degenerate = args.degenerate.policy();
+    let (seq, source) = sequence_io::load_input(&args.input, degenerate)?;
     let options = LaplacianOptions {
         beta: args.beta,
+        degenerate,
         ..LaplacianOptions::default()
     };
     let lap = Laplacian::new(seq.clone(), &options)?;
@@ -62,7 +62,7 @@ pub fn run(args: &SpectrumArgs) -> CliResult<()> {
         "meshseq space-time eigenvectors of -W phi = lambda M phi, M-orthonormal\n\
          sequence {}: V = {v}, K = {nf}; beta = {:?}\n\
          row of vertex i at frame k = k*V + i + 1; column j = eigenpair j (eigenvalues.csv)",
-        args.seq_dir.display(),
+        source.path().display(),
         args.beta
     );
     out.write_with(&args.out.join("eigenvectors.mtx"), |w| {
@@ -72,7 +72,7 @@ pub fn run(args: &SpectrumArgs) -> CliResult<()> {
     out.write(&args.out.join("harmonics.png"), &picture.to_png())?;
     let max_residual = r.residuals.iter().fold(0.0f64, |a, &b| a.max(b));
     let report = serde_json::json!({
-        "sequence": args.seq_dir.display().to_string(),
+        "sequence": source.path().display().to_string(),
         "vertices": v,
         "frames": nf,
         "unknowns": n,
