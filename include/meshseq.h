@@ -427,8 +427,11 @@ typedef struct meshseq_factor_options {
      */
     uint32_t supernodal;
     /**
-     * 1: parallel dense kernels, 0: sequential (default 0, what measured faster). Supernodal
-     * solves use the library's threads for independent subtrees either way.
+     * 1: a parallel numeric factorisation on the library's threads (supernodal: independent
+     * subtrees of the elimination tree at once, then parallel dense kernels on the largest
+     * supernodes; simplicial: parallel dense kernels); 0: sequential (default). Supernodal
+     * solves use the library's threads for independent subtrees either way; the factor is the
+     * same for any thread count.
      */
     uint32_t parallel;
 } meshseq_factor_options;
