@@ -524,6 +524,21 @@ TEST(Smoothing, HeldFramesStayAndBadOptionsThrow) {
   const meshseq::Sequence out = seq.smoothed(o, {}, frames);
   EXPECT_EQ(out.frame_positions(2), seq.frame_positions(2));
   EXPECT_NE(out.frame_positions(1), seq.frame_positions(1));
+  // A callback that cancels at the first report: the call throws CANCELLED.
+  o.iterations = 2;
+  std::vector<std::size_t> seen;
+  auto stop = [](void *user, const meshseq_smoothing_progress *p) -> int {
+    static_cast<std::vector<std::size_t> *>(user)->push_back(p->steps_done);
+    return 1;
+  };
+  try {
+    const meshseq::Sequence cancelled = seq.smoothed(o, {}, {}, stop, &seen);
+    (void)cancelled;
+    ADD_FAILURE() << "a cancelled smoothing returned a sequence";
+  } catch (const meshseq::Error &e) {
+    EXPECT_EQ(e.status(), MESHSEQ_ERR_CANCELLED);
+  }
+  EXPECT_EQ(seen, std::vector<std::size_t>{0});
   o.strength = -1.0;
   EXPECT_THROW(
       {

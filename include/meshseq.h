@@ -635,6 +635,31 @@ typedef struct meshseq_smoothing_options {
 } meshseq_smoothing_options;
 
 /**
+ * What meshseq_smooth() reports to its progress callback: before the first step
+ * (`steps_done` 0) and after each step. A step assembles the operator on the current result
+ * (every step when `reassemble` is set, else the first), factorises `M - t W` and solves.
+ */
+typedef struct meshseq_smoothing_progress {
+    /**
+     * Implicit steps finished.
+     */
+    size_t steps_done;
+    /**
+     * Implicit steps asked for (`iterations`; 0 when strength is 0 and nothing is done).
+     */
+    size_t steps_total;
+} meshseq_smoothing_progress;
+
+/**
+ * Progress callback of meshseq_smooth(): return 0 to go on, any other value to cancel (the
+ * call then returns MESHSEQ_ERR_CANCELLED and writes nothing). Called sequentially, from one
+ * of the library's worker threads; `progress` is valid during the call only. It must not
+ * unwind (no C++ throw).
+ */
+typedef int32_t (*meshseq_smoothing_progress_fn)(void *user_data,
+                                                 const struct meshseq_smoothing_progress *progress);
+
+/**
  * Options of meshseq_spectrum_new(). Initialise with meshseq_spectrum_options_default(),
  * then change fields. Read during the call only.
  */
@@ -2013,6 +2038,9 @@ meshseq_status meshseq_smoothing_options_default(struct meshseq_smoothing_option
  * @param held_frames     #n_held_frames frame indices < K held entirely (borrowed for the
  *                        call); may be NULL when n_held_frames is 0.
  * @param n_held_frames   Number of entries of held_frames.
+ * @param progress        Called before the first step and after each (may be NULL); see
+ *                        meshseq_smoothing_progress_fn.
+ * @param user_data       Passed unchanged to `progress` (not dereferenced by the library).
  * @param out             Out: the smoothed sequence (same connectivity and times), owned by
  *                        the caller (release with meshseq_sequence_free()). Must not be NULL;
  *                        written only on success.
@@ -2020,7 +2048,7 @@ meshseq_status meshseq_smoothing_options_default(struct meshseq_smoothing_option
  *         or struct_size; the message names it); MESHSEQ_ERR_INDEX_OUT_OF_RANGE (a held vertex
  *         or frame, named); MESHSEQ_ERR_ZERO_AREA_TRIANGLE, MESHSEQ_ERR_COLLAPSING_TRIANGLE
  *         (in the input or the result, under the fail policy); MESHSEQ_ERR_NOT_POSITIVE_DEFINITE;
- *         MESHSEQ_ERR_NULL_ARGUMENT; MESHSEQ_ERR_SIZE_OVERFLOW; MESHSEQ_ERR_OUT_OF_MEMORY;
+ *         MESHSEQ_ERR_CANCELLED (the callback asked; nothing written); MESHSEQ_ERR_NULL_ARGUMENT; MESHSEQ_ERR_SIZE_OVERFLOW; MESHSEQ_ERR_OUT_OF_MEMORY;
  *         MESHSEQ_ERR_POISONED (the sequence); MESHSEQ_ERR_INTERNAL.
  */
 meshseq_status meshseq_smooth(const struct meshseq_sequence *sequence,
@@ -2029,6 +2057,8 @@ meshseq_status meshseq_smooth(const struct meshseq_sequence *sequence,
                               size_t n_held_vertices,
                               const uint32_t *held_frames,
                               size_t n_held_frames,
+                              meshseq_smoothing_progress_fn progress,
+                              void *user_data,
                               struct meshseq_sequence **out);
 
 /**

@@ -197,13 +197,17 @@ public:
     }
 
     /// Space-time smoothing (meshseq_smooth()): a new sequence, with `held_vertices` (< V)
-    /// held in every frame and `held_frames` (< K) held entirely.
+    /// held in every frame and `held_frames` (< K) held entirely; `progress` (may be null) is
+    /// called with `user_data` before the first step and after each, and cancels when it
+    /// returns nonzero (Error with MESHSEQ_ERR_CANCELLED).
     Sequence smoothed(const meshseq_smoothing_options &options = default_smoothing_options(),
                       View<std::uint32_t> held_vertices = {},
-                      View<std::uint32_t> held_frames = {}) const {
+                      View<std::uint32_t> held_frames = {},
+                      meshseq_smoothing_progress_fn progress = nullptr,
+                      void *user_data = nullptr) const {
         meshseq_sequence *out = nullptr;
         check(meshseq_smooth(get(), &options, held_vertices.data, held_vertices.size,
-                             held_frames.data, held_frames.size, &out));
+                             held_frames.data, held_frames.size, progress, user_data, &out));
         return Sequence(out);
     }
 

@@ -300,9 +300,11 @@ pub fn smooth(seq: &Arc<MeshSequence>, opts: &SmoothingOptions, held: &Held) -> 
     smooth_with_progress(seq, opts, held, &mut |_, _| true)
 }
 
-/// [`smooth`], calling `progress(done, total)` after each step (`done`
-/// steps of `total` finished); returning false stops with
-/// [`ErrorKind::Cancelled`](crate::error::ErrorKind::Cancelled).
+/// [`smooth`], calling `progress(done, total)` before the first step
+/// (`done = 0`) and after each step (`done` steps of `total` finished);
+/// returning false stops with
+/// [`ErrorKind::Cancelled`](crate::error::ErrorKind::Cancelled) and nothing
+/// is returned. The strength-0 copy calls it once, with `(0, 0)`.
 pub fn smooth_with_progress(
     seq: &Arc<MeshSequence>,
     opts: &SmoothingOptions,
@@ -315,7 +317,19 @@ pub fn smooth_with_progress(
     let seq_options = SequenceOptions {
         degenerate: opts.degenerate,
     };
+    let cancelled = |done: usize| {
+        Error::new(
+            ErrorKind::Cancelled,
+            format!(
+                "smoothing cancelled by the progress callback after step {done} of {}",
+                opts.iterations
+            ),
+        )
+    };
     if opts.strength == 0.0 {
+        if !progress(0, 0) {
+            return Err(cancelled(0));
+        }
         return Ok(Smoothed {
             sequence: (**seq).clone(),
             steps: Vec::new(),
@@ -348,6 +362,9 @@ pub fn smooth_with_progress(
     let mut x: Vec<Vec3> = seq.positions().to_vec();
     let mut steps = Vec::with_capacity(opts.iterations);
     let mut system: Option<(Factor, Vec<f64>)> = None;
+    if !progress(0, opts.iterations) {
+        return Err(cancelled(0));
+    }
     for step in 0..opts.iterations {
         let mut stats = SmoothingStep::default();
         if system.is_none() || opts.reassemble {
@@ -389,14 +406,7 @@ pub fn smooth_with_progress(
         stats.solve_seconds = start.elapsed().as_secs_f64();
         steps.push(stats);
         if !progress(step + 1, opts.iterations) {
-            return Err(Error::new(
-                ErrorKind::Cancelled,
-                format!(
-                    "smoothing cancelled after step {} of {}",
-                    step + 1,
-                    opts.iterations
-                ),
-            ));
+            return Err(cancelled(step + 1));
         }
     }
     let sequence = seq.with_positions(x, seq_options)?;
@@ -428,6 +438,40 @@ mod tests {
             })
             .sum();
         (s / a.len() as f64).sqrt()
+    }
+
+    #[test]
+    fn progress_counts_the_steps_and_cancel_stops_at_once() {
+        let seq = bar();
+        let opts = SmoothingOptions {
+            strength: 0.1,
+            iterations: 3,
+            ..Default::default()
+        };
+        let mut seen = Vec::new();
+        let out = smooth_with_progress(&seq, &opts, &Held::default(), &mut |d, t| {
+            seen.push((d, t));
+            true
+        })
+        .unwrap();
+        assert_eq!(seen, [(0, 3), (1, 3), (2, 3), (3, 3)]);
+        let plain = smooth(&seq, &opts, &Held::default()).unwrap();
+        assert_eq!(out.sequence.positions(), plain.sequence.positions());
+        for stop_at in [0, 2] {
+            let mut calls = 0;
+            let e = smooth_with_progress(&seq, &opts, &Held::default(), &mut |d, _| {
+                calls += 1;
+                d < stop_at
+            })
+            .unwrap_err();
+            assert_eq!(e.kind(), ErrorKind::Cancelled);
+            assert!(
+                e.to_string()
+                    .contains(&format!("after step {stop_at} of 3")),
+                "{e}"
+            );
+            assert_eq!(calls, stop_at + 1);
+        }
     }
 
     #[test]

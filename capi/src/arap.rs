@@ -9,6 +9,7 @@ use crate::laplacian::{MESHSEQ_WEIGHTING_DEC, meshseq_laplacian, weighting};
 use crate::raw;
 use crate::sequence::meshseq_sequence;
 use crate::status::*;
+use crate::user_data::UserData;
 use meshseq::geometry::Vec3;
 use meshseq::{
     ArapOptions, ArapSession, ArapStats, DEFAULT_MAX_ITERATIONS, KeyFrame, KeyFrameMethod,
@@ -251,22 +252,6 @@ crate::versioned::versioned!(meshseq_arap_stats {
     key_frame_iterations,
     beta
 });
-
-/// The caller's opaque callback argument, carried to the worker thread that
-/// runs the deformation.
-#[derive(Clone, Copy)]
-struct UserData(*mut c_void);
-
-// SAFETY: the library never dereferences the pointer; it only hands it back
-// to the caller's callback, which the documentation says may run on a
-// library worker thread.
-unsafe impl Send for UserData {}
-
-impl UserData {
-    fn get(self) -> *mut c_void {
-        self.0
-    }
-}
 
 /// The session and the history of its last deformation.
 pub(crate) struct ArapState {

@@ -1,7 +1,11 @@
 //! `meshseq_smooth`: space-time smoothing of a sequence's positions,
 //! `(M - t W) X' = M X` per coordinate, returned as a new sequence.
 
-use meshseq::{DegeneratePolicy, Held, Restoration, SmoothingOptions, SpatialDual, smooth};
+use std::ffi::c_void;
+
+use meshseq::{
+    DegeneratePolicy, Held, Restoration, SmoothingOptions, SpatialDual, smooth_with_progress,
+};
 
 use crate::boundary::{call_on, null};
 use crate::error::{Error, Result};
@@ -9,6 +13,7 @@ use crate::laplacian::{MESHSEQ_SPATIAL_DUAL_BARYCENTRIC, MESHSEQ_SPATIAL_DUAL_CO
 use crate::raw;
 use crate::sequence::{MESHSEQ_DEGENERATE_FAIL, MESHSEQ_DEGENERATE_SKIP, meshseq_sequence};
 use crate::status::*;
+use crate::user_data::UserData;
 
 /// Options of meshseq_smooth(). Initialise with meshseq_smoothing_options_default(), then
 /// change fields. Read during the call only. An enum field outside its MESHSEQ_ family is
@@ -101,6 +106,29 @@ impl meshseq_smoothing_options {
     }
 }
 
+/// What meshseq_smooth() reports to its progress callback: before the first step
+/// (`steps_done` 0) and after each step. A step assembles the operator on the current result
+/// (every step when `reassemble` is set, else the first), factorises `M - t W` and solves.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct meshseq_smoothing_progress {
+    /// Implicit steps finished.
+    pub steps_done: usize,
+    /// Implicit steps asked for (`iterations`; 0 when strength is 0 and nothing is done).
+    pub steps_total: usize,
+}
+
+/// Progress callback of meshseq_smooth(): return 0 to go on, any other value to cancel (the
+/// call then returns MESHSEQ_ERR_CANCELLED and writes nothing). Called sequentially, from one
+/// of the library's worker threads; `progress` is valid during the call only. It must not
+/// unwind (no C++ throw).
+pub type meshseq_smoothing_progress_fn = Option<
+    unsafe extern "C" fn(
+        user_data: *mut c_void,
+        progress: *const meshseq_smoothing_progress,
+    ) -> i32,
+>;
+
 /// Fills `opts` with the defaults (and sets `opts->struct_size`).
 ///
 /// @param opts Out: the options to initialise (every field is written). Must not be NULL.
@@ -127,6 +155,9 @@ pub extern "C" fn meshseq_smoothing_options_default(
 /// @param held_frames     #n_held_frames frame indices < K held entirely (borrowed for the
 ///                        call); may be NULL when n_held_frames is 0.
 /// @param n_held_frames   Number of entries of held_frames.
+/// @param progress        Called before the first step and after each (may be NULL); see
+///                        meshseq_smoothing_progress_fn.
+/// @param user_data       Passed unchanged to `progress` (not dereferenced by the library).
 /// @param out             Out: the smoothed sequence (same connectivity and times), owned by
 ///                        the caller (release with meshseq_sequence_free()). Must not be NULL;
 ///                        written only on success.
@@ -134,7 +165,7 @@ pub extern "C" fn meshseq_smoothing_options_default(
 ///         or struct_size; the message names it); MESHSEQ_ERR_INDEX_OUT_OF_RANGE (a held vertex
 ///         or frame, named); MESHSEQ_ERR_ZERO_AREA_TRIANGLE, MESHSEQ_ERR_COLLAPSING_TRIANGLE
 ///         (in the input or the result, under the fail policy); MESHSEQ_ERR_NOT_POSITIVE_DEFINITE;
-///         MESHSEQ_ERR_NULL_ARGUMENT; MESHSEQ_ERR_SIZE_OVERFLOW; MESHSEQ_ERR_OUT_OF_MEMORY;
+///         MESHSEQ_ERR_CANCELLED (the callback asked; nothing written); MESHSEQ_ERR_NULL_ARGUMENT; MESHSEQ_ERR_SIZE_OVERFLOW; MESHSEQ_ERR_OUT_OF_MEMORY;
 ///         MESHSEQ_ERR_POISONED (the sequence); MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_smooth(
@@ -144,6 +175,8 @@ pub extern "C" fn meshseq_smooth(
     n_held_vertices: usize,
     held_frames: *const u32,
     n_held_frames: usize,
+    progress: meshseq_smoothing_progress_fn,
+    user_data: *mut c_void,
     out: *mut *mut meshseq_sequence,
 ) -> meshseq_status {
     call_on("meshseq_smooth", sequence, |seq| {
@@ -155,14 +188,26 @@ pub extern "C" fn meshseq_smooth(
         let vertices = raw::slice(held_vertices, n_held_vertices, "held_vertices")?.to_vec();
         let frames = raw::slice(held_frames, n_held_frames, "held_frames")?.to_vec();
         let seq = seq.clone();
+        let user = UserData(user_data);
+        let mut forward = move |done: usize, total: usize| -> bool {
+            let Some(f) = progress else { return true };
+            let p = meshseq_smoothing_progress {
+                steps_done: done,
+                steps_total: total,
+            };
+            // SAFETY: the caller's callback, called with its own user_data and a
+            // pointer to a live struct, as documented.
+            unsafe { f(user.get(), &p) == 0 }
+        };
         let smoothed = crate::threads::install(move || {
-            smooth(
+            smooth_with_progress(
                 &seq,
                 &options,
                 &Held {
                     vertices: &vertices,
                     frames: &frames,
                 },
+                &mut forward,
             )
         })?;
         let handle = meshseq_sequence::boxed(std::sync::Arc::new(smoothed.sequence));

@@ -9,6 +9,7 @@ use crate::error::{Error, Result, checked_mul};
 use crate::laplacian::meshseq_laplacian;
 use crate::raw;
 use crate::status::meshseq_status;
+use crate::user_data::UserData;
 use meshseq::{Spectrum, SpectrumOptions, SpectrumProgress};
 
 /// Options of meshseq_spectrum_new(). Initialise with meshseq_spectrum_options_default(),
@@ -142,21 +143,6 @@ crate::versioned::versioned!(meshseq_spectrum_stats {
     basis_seconds,
     total_seconds
 });
-
-/// The caller's opaque callback argument, carried to the worker thread.
-#[derive(Clone, Copy)]
-struct UserData(*mut c_void);
-
-// SAFETY: the library never dereferences the pointer; it only hands it back
-// to the caller's callback, which the documentation says may run on a
-// library worker thread.
-unsafe impl Send for UserData {}
-
-impl UserData {
-    fn get(self) -> *mut c_void {
-        self.0
-    }
-}
 
 /// The k smallest eigenpairs of a Laplacian (opaque, immutable; any number of threads may use
 /// one concurrently).

@@ -1,6 +1,7 @@
 //! meshseq_smooth through the C ABI: the result equals the library's, held
 //! frames stay, bad options and indices are named errors with `out` untouched.
 
+use std::ffi::c_void;
 use std::ptr;
 use std::sync::Arc;
 
@@ -49,7 +50,17 @@ fn smoothing_matches_the_library_and_checks_its_arguments() {
     let held = [1u32];
     let mut out = ptr::null_mut();
     assert_eq!(
-        meshseq_smooth(seq, &opts, ptr::null(), 0, held.as_ptr(), 1, &mut out),
+        meshseq_smooth(
+            seq,
+            &opts,
+            ptr::null(),
+            0,
+            held.as_ptr(),
+            1,
+            None,
+            ptr::null_mut(),
+            &mut out
+        ),
         MESHSEQ_OK
     );
     let want = smooth(
@@ -78,29 +89,79 @@ fn smoothing_matches_the_library_and_checks_its_arguments() {
     let mut bad = opts;
     bad.strength = -1.0;
     assert_eq!(
-        meshseq_smooth(seq, &bad, ptr::null(), 0, ptr::null(), 0, &mut out),
+        meshseq_smooth(
+            seq,
+            &bad,
+            ptr::null(),
+            0,
+            ptr::null(),
+            0,
+            None,
+            ptr::null_mut(),
+            &mut out
+        ),
         MESHSEQ_ERR_INVALID_ARGUMENT
     );
     assert!(last_message().contains("strength"), "{}", last_message());
     let mut bad = opts;
     bad.spatial_dual = 7;
     assert_eq!(
-        meshseq_smooth(seq, &bad, ptr::null(), 0, ptr::null(), 0, &mut out),
+        meshseq_smooth(
+            seq,
+            &bad,
+            ptr::null(),
+            0,
+            ptr::null(),
+            0,
+            None,
+            ptr::null_mut(),
+            &mut out
+        ),
         MESHSEQ_ERR_INVALID_ARGUMENT
     );
     assert!(last_message().contains("spatial_dual"));
     let far = [1000u32];
     assert_eq!(
-        meshseq_smooth(seq, &opts, far.as_ptr(), 1, ptr::null(), 0, &mut out),
+        meshseq_smooth(
+            seq,
+            &opts,
+            far.as_ptr(),
+            1,
+            ptr::null(),
+            0,
+            None,
+            ptr::null_mut(),
+            &mut out
+        ),
         MESHSEQ_ERR_INDEX_OUT_OF_RANGE
     );
     assert!(last_message().contains("held vertex 0 is 1000"));
     assert_eq!(
-        meshseq_smooth(seq, &opts, ptr::null(), 1, ptr::null(), 0, &mut out),
+        meshseq_smooth(
+            seq,
+            &opts,
+            ptr::null(),
+            1,
+            ptr::null(),
+            0,
+            None,
+            ptr::null_mut(),
+            &mut out
+        ),
         MESHSEQ_ERR_NULL_ARGUMENT
     );
     assert_eq!(
-        meshseq_smooth(ptr::null(), &opts, ptr::null(), 0, ptr::null(), 0, &mut out),
+        meshseq_smooth(
+            ptr::null(),
+            &opts,
+            ptr::null(),
+            0,
+            ptr::null(),
+            0,
+            None,
+            ptr::null_mut(),
+            &mut out
+        ),
         MESHSEQ_ERR_NULL_ARGUMENT
     );
     assert_eq!(out, sentinel);
@@ -112,9 +173,86 @@ fn smoothing_matches_the_library_and_checks_its_arguments() {
             0,
             ptr::null(),
             0,
+            None,
+            ptr::null_mut(),
             ptr::null_mut()
         ),
         MESHSEQ_ERR_NULL_ARGUMENT
     );
+    meshseq_sequence_free(seq);
+}
+
+/// What the callback below saw, and when it cancels.
+struct Steps {
+    seen: Vec<(usize, usize)>,
+    cancel_at: usize,
+}
+
+unsafe extern "C" fn record_steps(user: *mut c_void, p: *const meshseq_smoothing_progress) -> i32 {
+    // SAFETY: the test passes a live Steps and the library a live struct.
+    let (steps, p) = unsafe { (&mut *user.cast::<Steps>(), *p) };
+    steps.seen.push((p.steps_done, p.steps_total));
+    i32::from(p.steps_done >= steps.cancel_at)
+}
+
+#[test]
+fn progress_reports_each_step_and_cancel_writes_nothing() {
+    let bar = BarShape {
+        n_around: 8,
+        n_along: 6,
+        ..Default::default()
+    };
+    let seq = sequence_handle(&bar.bending_sequence(4, 1.0).unwrap());
+    let mut opts = meshseq_smoothing_options::default();
+    opts.strength = 0.1;
+    opts.iterations = 2;
+    let mut steps = Steps {
+        seen: Vec::new(),
+        cancel_at: usize::MAX,
+    };
+    let mut out = ptr::null_mut();
+    assert_eq!(
+        meshseq_smooth(
+            seq,
+            &opts,
+            ptr::null(),
+            0,
+            ptr::null(),
+            0,
+            Some(record_steps),
+            (&raw mut steps).cast(),
+            &mut out
+        ),
+        MESHSEQ_OK,
+        "{}",
+        last_message()
+    );
+    assert_eq!(steps.seen, [(0, 2), (1, 2), (2, 2)]);
+    assert!(!out.is_null());
+    meshseq_sequence_free(out);
+    for cancel_at in [0, 1] {
+        let mut steps = Steps {
+            seen: Vec::new(),
+            cancel_at,
+        };
+        let mut out = ptr::null_mut();
+        assert_eq!(
+            meshseq_smooth(
+                seq,
+                &opts,
+                ptr::null(),
+                0,
+                ptr::null(),
+                0,
+                Some(record_steps),
+                (&raw mut steps).cast(),
+                &mut out
+            ),
+            MESHSEQ_ERR_CANCELLED
+        );
+        assert!(out.is_null());
+        assert_eq!(steps.seen.len(), cancel_at + 1);
+        assert!(last_message().contains("cancelled"), "{}", last_message());
+    }
     meshseq_sequence_free(seq);
 }
