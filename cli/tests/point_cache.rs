@@ -235,3 +235,52 @@ fn malformed_caches_are_refused_with_nothing_written() {
     let o = meshseq(&["info", "--cache", arg(&t.join("bar.mdd"))]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn smooth_and_filter_on_a_cache_write_the_cache_format_they_read() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = tmp.path();
+    let seq = setup(t);
+    let (rest, folder) = (t.join("rest.obj"), t.join("seq"));
+    // (command, its options, the cache's stem)
+    let runs: [(&str, &[&str], &str); 2] = [
+        (
+            "smooth",
+            &["--strength", "0.2", "--iterations", "2"],
+            "edited",
+        ),
+        ("filter", &["--k", "6"], "filtered"),
+    ];
+    for (command, options, stem) in runs {
+        let folder_out = t.join(format!("{command}-dir"));
+        let mut args = vec![command, arg(&folder)];
+        args.extend(options);
+        args.extend(["--out", arg(&folder_out)]);
+        meshseq_ok(&args);
+        let expected =
+            meshseq::io::read_obj_sequence(&folder_out, None, SequenceOptions::default()).unwrap();
+        let expected: Vec<[f32; 3]> = expected
+            .positions()
+            .iter()
+            .map(|p| p.map(|x| x as f32))
+            .collect();
+        for (ext, format) in [("mdd", CacheFormat::Mdd), ("pc2", CacheFormat::Pc2)] {
+            let cache = t.join(format!("bar.{ext}"));
+            let out = t.join(format!("{command}-{ext}"));
+            let mut args = vec![command, "--rest", arg(&rest), "--cache", arg(&cache)];
+            args.extend(options);
+            args.extend(["--out", arg(&out)]);
+            meshseq_ok(&args);
+            let files = files_below(&out);
+            let name = format!("{stem}.{ext}");
+            assert!(files.contains(&name), "{command}: {files:?}");
+            assert!(!files.iter().any(|f| f.ends_with(".obj")), "{files:?}");
+            let (read_format, result) = read_point_cache(&out.join(&name)).unwrap();
+            assert_eq!(read_format, format);
+            assert_eq!(result.points(), expected.as_slice(), "{command} {ext}");
+            let (_, original) = read_point_cache(&cache).unwrap();
+            assert_eq!(result.timing(), original.timing());
+            assert_eq!(result.points().len(), seq.n_vertices() * seq.n_frames());
+        }
+    }
+}
