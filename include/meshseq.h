@@ -69,6 +69,8 @@
  */
 #define MESHSEQ_STOP_OBJECTIVE 2
 
+
+
 /**
  * METIS nested dissection of the system's graph (default).
  */
@@ -280,6 +282,12 @@ typedef struct meshseq_arap_options {
      * ignored; needs K >= 2; the value used is in meshseq_arap_stats.beta).
      */
     double beta_relative;
+    /**
+     * Anderson acceleration of the local/global iteration (space-time and key-frame stages):
+     * the history length m, 0 = off (the plain iteration), at most MESHSEQ_MAX_ANDERSON_HISTORY;
+     * default 5. An accelerated step is kept only when it lowers the penalised objective.
+     */
+    uint32_t anderson_history;
 } meshseq_arap_options;
 
 /**
@@ -406,6 +414,15 @@ typedef struct meshseq_arap_stats {
      * The beta used, resolved from beta_relative when that was set (0 for static edits).
      */
     double beta;
+    /**
+     * Anderson-accelerated steps kept (they lowered the objective) in the space-time stage.
+     */
+    size_t anderson_accepted;
+    /**
+     * Anderson-accelerated steps refused (the plain step was taken instead) in the space-time
+     * stage.
+     */
+    size_t anderson_rejected;
 } meshseq_arap_stats;
 
 /**
@@ -1240,8 +1257,10 @@ meshseq_status meshseq_arap_reset(struct meshseq_arap *session);
  *
  * @param session   The session (changed: its result, history and cached factorisation; one thread
  *                  at a time). Must not be NULL. On failure its result and history are unchanged.
- * @param progress  Called after the initial guess (iteration 0) and after every iteration, or
- *                  NULL. Called sequentially, on the calling thread or on one of the library's
+ * @param progress  Called after the initial guess (iteration 0) and after every iteration of
+ *                  every stage: each static key-frame edit given by handles (in frame order, each
+ *                  counting from 0), then the space-time iteration (from 0 again); or NULL.
+ *                  Called sequentially, on the calling thread or on one of the library's
  *                  worker threads; it must not unwind. Calls it makes on this session return
  *                  MESHSEQ_ERR_BUSY (nothing changed); other handles may be used.
  * @param user_data Passed to `progress` as is; never dereferenced by the library. May be NULL.

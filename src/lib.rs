@@ -117,9 +117,10 @@ mod test_data;
 mod weighting;
 
 pub use arap::{
-    ArapOptions, ArapSession, ArapStats, ArapWeights, DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS,
-    DEFAULT_OBJECTIVE_TOLERANCE, DEFAULT_RELATIVE_TOLERANCE, DEFAULT_SR_ALPHA, FrameEditOptions,
-    FrameEditor, KeyFrame, KeyFrameMethod, Progress, StopReason, TimeMode,
+    ArapOptions, ArapSession, ArapStats, ArapWeights, DEFAULT_ANDERSON_HISTORY,
+    DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_OBJECTIVE_TOLERANCE,
+    DEFAULT_RELATIVE_TOLERANCE, DEFAULT_SR_ALPHA, FrameEditOptions, FrameEditor, KeyFrame,
+    KeyFrameMethod, MAX_ANDERSON_HISTORY, Progress, StopReason, TimeMode,
 };
 pub use connectivity::{Connectivity, NO_TRIANGLE};
 pub use duals::{DualMeasures, QuadratureStats, SpatialDual};

@@ -545,3 +545,58 @@ fn real_data_edits_converge() {
         }
     }
 }
+
+/// Anderson acceleration (the default) against the plain iteration on the
+/// Fig. 3 edit, to a tight tolerance: both objectives never increase, both
+/// end at the same fixed point, and the accelerated one gets there in a
+/// fraction of the iterations (measured: see the printed counts).
+#[test]
+fn anderson_acceleration_reaches_the_same_result_in_fewer_iterations() {
+    let (_, seq) = bar(5);
+    let tight = ArapOptions {
+        max_iterations: 3000,
+        tolerance: Some(1e-8 * seq.bounding_box_diagonal()),
+        objective_tolerance: Some(0.0),
+        ..ArapOptions::default()
+    };
+    let run = |anderson: usize| {
+        let mut s = fig3_session(&seq, ArapOptions { anderson, ..tight }, 0.4);
+        let st = s.deform(None).unwrap();
+        let slack = 1e-12 * st.objective[0];
+        assert!(
+            st.objective.windows(2).all(|w| w[1] <= w[0] + slack),
+            "anderson {anderson}: the objective rose"
+        );
+        assert!(
+            st.converged,
+            "anderson {anderson}: {} iterations",
+            st.iterations
+        );
+        (st, s.positions().to_vec())
+    };
+    let (plain, plain_x) = run(0);
+    let (fast, fast_x) = run(meshseq::DEFAULT_ANDERSON_HISTORY);
+    assert_eq!(plain.anderson_accepted + plain.anderson_rejected, 0);
+    assert!(fast.anderson_accepted > 0);
+    println!(
+        "plain {} + {} iterations, Anderson {} + {} ({} accepted, {} refused)",
+        plain.key_frame_iterations,
+        plain.iterations,
+        fast.key_frame_iterations,
+        fast.iterations,
+        fast.anderson_accepted,
+        fast.anderson_rejected
+    );
+    assert!(
+        2 * fast.iterations < plain.iterations,
+        "{} vs {}",
+        fast.iterations,
+        plain.iterations
+    );
+    let d = plain_x
+        .iter()
+        .zip(&fast_x)
+        .map(|(a, b)| norm(sub(*a, *b)))
+        .fold(0.0, f64::max);
+    assert!(d < 1e-5 * seq.bounding_box_diagonal(), "{d}");
+}

@@ -66,10 +66,11 @@ fn drag_session(
 /// Drags in `steps` steps with set_key_frame_targets and warm deforms, then
 /// solves the final targets cold and to convergence (the reference). Both
 /// stopped results are approximations of the reference; the warm one must be
-/// as close to it as the cold one, up to the stopping tolerance. (Their
-/// distance from each other is printed: about 2.5 tolerances at the default
-/// tolerance, since the plain iteration converges slowly and stops well
-/// before its fixed point either way.)
+/// as close to it as the cold one, up to the stopping tolerance. (Measured
+/// with the default Anderson acceleration: warm 1.8 / 0.8 / 8.3 and cold
+/// 2.6 / 2.1 / 17.3 tolerances from the reference at relative tolerances
+/// 1e-3 / 1e-4 / 1e-5; the plain iteration, which crawls, stopped 16 / 34 /
+/// 256 tolerances from it.)
 fn warm_drag_agrees_with_cold(
     seq: &Arc<MeshSequence>,
     window: (usize, usize),

@@ -78,7 +78,14 @@ pub struct meshseq_arap_options {
     /// beta = r * (mean edge length / mean frame interval)^2 of the rest sequence (`beta` is then
     /// ignored; needs K >= 2; the value used is in meshseq_arap_stats.beta).
     pub beta_relative: f64,
+    /// Anderson acceleration of the local/global iteration (space-time and key-frame stages):
+    /// the history length m, 0 = off (the plain iteration), at most MESHSEQ_MAX_ANDERSON_HISTORY;
+    /// default 5. An accelerated step is kept only when it lowers the penalised objective.
+    pub anderson_history: u32,
 }
+
+/// Largest accepted meshseq_arap_options.anderson_history.
+pub const MESHSEQ_MAX_ANDERSON_HISTORY: u32 = meshseq::MAX_ANDERSON_HISTORY as u32;
 
 crate::versioned::versioned!(meshseq_arap_options {
     struct_size,
@@ -94,7 +101,8 @@ crate::versioned::versioned!(meshseq_arap_options {
     gaussian_radius,
     objective_tolerance,
     warm_start,
-    beta_relative
+    beta_relative,
+    anderson_history
 });
 
 impl Default for meshseq_arap_options {
@@ -114,6 +122,7 @@ impl Default for meshseq_arap_options {
             objective_tolerance: 0.0,
             warm_start: 1,
             beta_relative: 0.0,
+            anderson_history: meshseq::DEFAULT_ANDERSON_HISTORY as u32,
         }
     }
 }
@@ -166,6 +175,7 @@ impl meshseq_arap_options {
                 t => positive_or_default("objective_tolerance", t)?,
             },
             warm_start: flag("warm_start", self.warm_start)?,
+            anderson: self.anderson_history as usize,
         })
     }
 }
@@ -233,6 +243,11 @@ pub struct meshseq_arap_stats {
     pub key_frame_iterations: usize,
     /// The beta used, resolved from beta_relative when that was set (0 for static edits).
     pub beta: f64,
+    /// Anderson-accelerated steps kept (they lowered the objective) in the space-time stage.
+    pub anderson_accepted: usize,
+    /// Anderson-accelerated steps refused (the plain step was taken instead) in the space-time
+    /// stage.
+    pub anderson_rejected: usize,
 }
 
 crate::versioned::versioned!(meshseq_arap_stats {
@@ -250,7 +265,9 @@ crate::versioned::versioned!(meshseq_arap_stats {
     key_frame_seconds,
     stopped_by,
     key_frame_iterations,
-    beta
+    beta,
+    anderson_accepted,
+    anderson_rejected
 });
 
 /// The session and the history of its last deformation.
@@ -656,6 +673,8 @@ fn stats_out(st: &ArapStats, struct_size: usize) -> meshseq_arap_stats {
         },
         key_frame_iterations: st.key_frame_iterations,
         beta: st.beta,
+        anderson_accepted: st.anderson_accepted,
+        anderson_rejected: st.anderson_rejected,
     }
 }
 
@@ -666,8 +685,10 @@ fn stats_out(st: &ArapStats, struct_size: usize) -> meshseq_arap_stats {
 ///
 /// @param session   The session (changed: its result, history and cached factorisation; one thread
 ///                  at a time). Must not be NULL. On failure its result and history are unchanged.
-/// @param progress  Called after the initial guess (iteration 0) and after every iteration, or
-///                  NULL. Called sequentially, on the calling thread or on one of the library's
+/// @param progress  Called after the initial guess (iteration 0) and after every iteration of
+///                  every stage: each static key-frame edit given by handles (in frame order, each
+///                  counting from 0), then the space-time iteration (from 0 again); or NULL.
+///                  Called sequentially, on the calling thread or on one of the library's
 ///                  worker threads; it must not unwind. Calls it makes on this session return
 ///                  MESHSEQ_ERR_BUSY (nothing changed); other handles may be used.
 /// @param user_data Passed to `progress` as is; never dereferenced by the library. May be NULL.
@@ -958,6 +979,7 @@ fn static_deform(
         anchor_roi_boundary: o.anchor_roi_boundary,
         method,
         objective_tolerance: o.objective_tolerance,
+        anderson: o.anderson,
     };
     let (result, st) = crate::threads::install(|| {
         let editor =

@@ -173,6 +173,10 @@ pub struct EditArgs {
     /// Iteration limit of the ARAP solver (overrides the edit file).
     #[arg(long, value_name = "N")]
     pub max_iterations: Option<usize>,
+    /// History of the Anderson acceleration of the ARAP iteration (default
+    /// 5; 0: the plain local/global iteration).
+    #[arg(long, value_name = "M")]
+    pub anderson: Option<usize>,
     /// View direction of the contact sheet (looking along -AXIS).
     #[arg(long, value_enum, default_value_t = ViewAxis::Z)]
     pub view: ViewAxis,

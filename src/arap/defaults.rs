@@ -25,6 +25,25 @@ pub const DEFAULT_MAX_ITERATIONS: usize = 50;
 /// value (chosen by measurement: docs/BENCHMARKS.md, "Stopping rule").
 pub const DEFAULT_OBJECTIVE_TOLERANCE: f64 = 1e-5;
 
+/// Default history of the Anderson acceleration of the local/global
+/// iteration (Peng et al. 2018 use 5 and found little gain beyond).
+pub const DEFAULT_ANDERSON_HISTORY: usize = 5;
+
+/// Largest Anderson history accepted (each entry holds two copies of the
+/// solved unknowns).
+pub const MAX_ANDERSON_HISTORY: usize = 64;
+
+/// Errors when the Anderson history is above [`MAX_ANDERSON_HISTORY`].
+pub(crate) fn check_anderson(m: usize) -> Result<()> {
+    if m > MAX_ANDERSON_HISTORY {
+        return Err(Error::invalid_argument(format!(
+            "anderson (the acceleration's history) is {m}; expected 0 (off) to \
+             {MAX_ANDERSON_HISTORY}"
+        )));
+    }
+    Ok(())
+}
+
 /// The default penalty weight from the mean diagonal of `-W+` over `what`;
 /// an error naming the cause when it is not finite and `> 0` (the caller did
 /// not set kappa, so a message about kappa alone would mislead).

@@ -14,8 +14,8 @@
 use std::sync::Arc;
 
 use super::defaults::{
-    DEFAULT_MAX_ITERATIONS, DEFAULT_OBJECTIVE_TOLERANCE, DEFAULT_RELATIVE_TOLERANCE,
-    DEFAULT_SR_ALPHA, default_kappa, name_kappa,
+    DEFAULT_ANDERSON_HISTORY, DEFAULT_MAX_ITERATIONS, DEFAULT_OBJECTIVE_TOLERANCE,
+    DEFAULT_RELATIVE_TOLERANCE, DEFAULT_SR_ALPHA, check_anderson, default_kappa, name_kappa,
 };
 use super::graph::Graph;
 use super::progress::{ArapStats, Progress};
@@ -83,6 +83,9 @@ pub struct FrameEditOptions {
     /// by less than this fraction of its value (dimensionless, finite,
     /// `>= 0`; `0` turns the rule off); `None`: [`DEFAULT_OBJECTIVE_TOLERANCE`].
     pub objective_tolerance: Option<f64>,
+    /// Anderson acceleration with this history (`0`: off); default
+    /// [`crate::DEFAULT_ANDERSON_HISTORY`].
+    pub anderson: usize,
 }
 
 impl Default for FrameEditOptions {
@@ -94,6 +97,7 @@ impl Default for FrameEditOptions {
             anchor_roi_boundary: true,
             method: KeyFrameMethod::Arap,
             objective_tolerance: None,
+            anderson: DEFAULT_ANDERSON_HISTORY,
         }
     }
 }
@@ -133,6 +137,7 @@ pub struct FrameEditor {
     tolerance: f64,
     objective_tolerance: f64,
     max_iterations: usize,
+    anderson: usize,
 }
 
 impl FrameEditor {
@@ -201,6 +206,7 @@ impl FrameEditor {
             .objective_tolerance
             .unwrap_or(DEFAULT_OBJECTIVE_TOLERANCE);
         check_tolerance(objective_tolerance)?;
+        check_anderson(options.anderson)?;
         let smoothness = match options.method {
             KeyFrameMethod::Arap => None,
             KeyFrameMethod::SrArap { alpha } => {
@@ -217,6 +223,7 @@ impl FrameEditor {
             tolerance,
             objective_tolerance,
             max_iterations: options.max_iterations,
+            anderson: options.anderson,
         })
     }
 
@@ -292,6 +299,7 @@ impl FrameEditor {
             start,
             max_iterations: self.max_iterations,
             rotation_smoothness: self.smoothness.as_ref(),
+            anderson: self.anderson,
         };
         let (end, mut stats) = solve(&self.prepared, &input, progress)?;
         stats.check_finite(&end.points, "static ARAP")?;

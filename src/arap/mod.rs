@@ -18,6 +18,7 @@
 //! [`deform`]: session::ArapSession::deform
 //! [`reset`]: session::ArapSession::reset
 
+mod anderson;
 mod defaults;
 mod graph;
 mod keyframe;
@@ -30,8 +31,9 @@ mod solver;
 mod weights;
 
 pub use defaults::{
-    DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_OBJECTIVE_TOLERANCE,
-    DEFAULT_RELATIVE_TOLERANCE, DEFAULT_SR_ALPHA,
+    DEFAULT_ANDERSON_HISTORY, DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS,
+    DEFAULT_OBJECTIVE_TOLERANCE, DEFAULT_RELATIVE_TOLERANCE, DEFAULT_SR_ALPHA,
+    MAX_ANDERSON_HISTORY,
 };
 #[cfg(feature = "bench-internals")]
 pub use keyframe::cotangent_weights;

@@ -74,6 +74,12 @@ pub struct ArapStats {
     /// building and factorising key frames' static systems (zero when every
     /// one was reused).
     pub key_frame_factor_seconds: f64,
+    /// Anderson-accelerated steps taken (they lowered the objective; of the
+    /// space-time stage, for a session).
+    pub anderson_accepted: usize,
+    /// Anderson-accelerated steps refused (the plain step was taken and the
+    /// history restarted).
+    pub anderson_rejected: usize,
 }
 
 impl ArapStats {

@@ -11,8 +11,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use super::defaults::{
-    DEFAULT_MAX_ITERATIONS, DEFAULT_OBJECTIVE_TOLERANCE, DEFAULT_RELATIVE_TOLERANCE, default_kappa,
-    name_kappa,
+    DEFAULT_ANDERSON_HISTORY, DEFAULT_MAX_ITERATIONS, DEFAULT_OBJECTIVE_TOLERANCE,
+    DEFAULT_RELATIVE_TOLERANCE, check_anderson, default_kappa, name_kappa,
 };
 use super::graph::Graph;
 use super::keyframe::{FrameEditOptions, FrameEditor, KeyFrameMethod, check_tolerance};
@@ -85,6 +85,12 @@ pub struct ArapOptions {
     /// apart). `beta` does not enter the uniform weights; it still scales the
     /// time coordinate of the points `X`.
     pub weighting: Weighting,
+    /// Anderson acceleration of the local/global iteration (space-time and
+    /// static key-frame stages) with this history length; `0` turns it off
+    /// (the plain iteration). Default [`DEFAULT_ANDERSON_HISTORY`]. An
+    /// accelerated step is kept only when it lowers the penalised
+    /// objective, so the objective still never increases.
+    pub anderson: usize,
 }
 
 impl Default for ArapOptions {
@@ -101,6 +107,7 @@ impl Default for ArapOptions {
             anchor_window_ends: true,
             time: TimeMode::Free,
             weighting: Weighting::Dec,
+            anderson: DEFAULT_ANDERSON_HISTORY,
         }
     }
 }
@@ -174,6 +181,7 @@ struct EditorKey {
     objective_tolerance: Option<f64>,
     max_iterations: usize,
     anchor_roi_boundary: bool,
+    anderson: usize,
 }
 
 /// The factorised static editor of one handle key frame, kept across
@@ -494,6 +502,7 @@ impl ArapSession {
             start: system.last.as_ref().filter(|_| self.options.warm_start),
             max_iterations: self.options.max_iterations,
             rotation_smoothness: None,
+            anderson: self.options.anderson,
         };
         let (end, mut stats) = solve(&system.prepared, &input, progress)?;
         stats.check_finite(&end.points, "space-time ARAP")?;
@@ -691,6 +700,7 @@ impl ArapSession {
                 objective_tolerance: options.objective_tolerance,
                 max_iterations: options.max_iterations,
                 anchor_roi_boundary: options.anchor_roi_boundary,
+                anderson: options.anderson,
             };
         // Drop editors that no longer match their key frame, build missing ones.
         let wanted: Vec<EditorKey> = self
@@ -720,6 +730,7 @@ impl ArapSession {
                 max_iterations: key.max_iterations,
                 anchor_roi_boundary: key.anchor_roi_boundary,
                 method: key.method,
+                anderson: key.anderson,
             };
             let editor = FrameEditor::new(
                 conn,
@@ -920,5 +931,5 @@ fn check_options(options: &ArapOptions) -> Result<()> {
         check_tolerance(t)
             .map_err(|e| Error::invalid_argument(format!("objective {}", e.message())))?;
     }
-    Ok(())
+    check_anderson(options.anderson)
 }

@@ -14,6 +14,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use super::anderson::Anderson;
 use super::graph::Graph;
 use super::progress::{ArapStats, Progress, StopReason};
 use super::rotation::{Mat, best_rotation, identity};
@@ -24,6 +25,10 @@ use crate::factor::{Diagonal, Factor, FactorOptions, Ordering, SystemSpec};
 /// Unknowns per parallel chunk of the energy sum: fixed, so the sum's
 /// association (hence its bits) does not depend on the thread count.
 const SUM_CHUNK: usize = 4096;
+
+/// With Anderson acceleration, the stopping rules apply from this iteration
+/// on (the first accelerated attempt is the second iteration).
+const MIN_ACCELERATED_ITERATIONS: usize = 2;
 
 /// A prepared ARAP problem: the graph, the anchored unknowns and the
 /// factorised system matrix. Targets and rest points are given per solve, so
@@ -157,6 +162,8 @@ pub(crate) struct SolveInput<'a, const D: usize> {
     pub max_iterations: usize,
     /// The SR-ARAP rotation coupling over the `n` unknowns, or `None` (ARAP).
     pub rotation_smoothness: Option<&'a RotationSmoothness>,
+    /// Anderson acceleration with this history (`0`: the plain iteration).
+    pub anderson: usize,
 }
 
 /// Where an iteration ended: the points and the rotations fitted to them
@@ -199,7 +206,7 @@ fn stop_rule(stats: &ArapStats, input_tolerance: f64, objective_tolerance: f64) 
 pub(crate) fn solve<const D: usize>(
     prep: &Prepared,
     input: &SolveInput<D>,
-    mut progress: Option<&mut dyn FnMut(Progress) -> bool>,
+    progress: Option<&mut dyn FnMut(Progress) -> bool>,
 ) -> Result<(Iterate<D>, ArapStats)> {
     let n = prep.n();
     if input.rest.len() != n
@@ -242,47 +249,26 @@ pub(crate) fn solve<const D: usize>(
     global_step(
         prep, input, &target, &rot, &mut x, &mut rhs, &mut delta, &mut stats,
     )?;
-    loop {
-        let start = Instant::now();
-        let energy = local_step(
+    if input.anderson > 0 {
+        accelerated(
             prep,
-            input.rest,
-            &x,
-            input.rotation_smoothness,
-            &mut rot,
-            &mut warm,
-        );
-        stats.local_seconds += start.elapsed().as_secs_f64();
-        let penalty = penalty(prep, &x, &target);
-        stats.energy.push(energy);
-        stats.objective.push(energy + penalty);
-        let reason = stop_rule(&stats, input.tolerance, input.objective_tolerance);
-        let done = reason != StopReason::IterationLimit || stats.iterations >= input.max_iterations;
-        stats.stopped_by = reason;
-        if let Some(cb) = progress.as_deref_mut() {
-            let p = Progress {
-                iteration: stats.iterations,
-                energy,
-                objective: energy + penalty,
-                max_change: stats.max_change.last().copied().unwrap_or(f64::INFINITY),
-            };
-            if !cb(p) {
-                return Err(Error::new(
-                    ErrorKind::Cancelled,
-                    format!(
-                        "cancelled by the progress callback after {} iterations",
-                        stats.iterations
-                    ),
-                ));
-            }
-        }
-        if done {
-            break;
-        }
-        global_step(
-            prep, input, &target, &rot, &mut x, &mut rhs, &mut delta, &mut stats,
+            input,
+            &target,
+            (&mut x, &mut rot, &mut warm),
+            (&mut rhs, &mut delta),
+            &mut stats,
+            progress,
         )?;
-        stats.iterations += 1;
+    } else {
+        plain(
+            prep,
+            input,
+            &target,
+            (&mut x, &mut rot, &mut warm),
+            (&mut rhs, &mut delta),
+            &mut stats,
+            progress,
+        )?;
     }
     stats.converged = stats.stopped_by != StopReason::IterationLimit;
     stats.constraint_residual = prep
@@ -306,6 +292,232 @@ pub(crate) fn solve<const D: usize>(
         },
         stats,
     ))
+}
+
+/// The points, rotations and rotation-fit warm starts being iterated.
+type State<'s, const D: usize> = (
+    &'s mut Vec<[f64; D]>,
+    &'s mut Vec<Mat<D>>,
+    &'s mut Vec<Mat<D>>,
+);
+
+/// The global step's right-hand side and increment buffers.
+type Buffers<'s> = (&'s mut Vec<f64>, &'s mut Vec<f64>);
+
+/// Reports an iteration to the callback; `Err(Cancelled)` when it asks.
+fn report(
+    progress: &mut Option<&mut dyn FnMut(Progress) -> bool>,
+    stats: &ArapStats,
+    energy: f64,
+    objective: f64,
+) -> Result<()> {
+    if let Some(cb) = progress.as_deref_mut() {
+        let p = Progress {
+            iteration: stats.iterations,
+            energy,
+            objective,
+            max_change: stats.max_change.last().copied().unwrap_or(f64::INFINITY),
+        };
+        if !cb(p) {
+            return Err(Error::new(
+                ErrorKind::Cancelled,
+                format!(
+                    "cancelled by the progress callback after {} iterations",
+                    stats.iterations
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The plain local/global iteration from the initial guess in `state`.
+fn plain<const D: usize>(
+    prep: &Prepared,
+    input: &SolveInput<D>,
+    target: &[[f64; D]],
+    state: State<'_, D>,
+    buffers: Buffers<'_>,
+    stats: &mut ArapStats,
+    mut progress: Option<&mut dyn FnMut(Progress) -> bool>,
+) -> Result<()> {
+    let (x, rot, warm) = state;
+    let (rhs, delta) = buffers;
+    loop {
+        let start = Instant::now();
+        let energy = local_step(prep, input.rest, x, input.rotation_smoothness, rot, warm);
+        stats.local_seconds += start.elapsed().as_secs_f64();
+        let penalty = penalty(prep, x, target);
+        stats.energy.push(energy);
+        stats.objective.push(energy + penalty);
+        let reason = stop_rule(stats, input.tolerance, input.objective_tolerance);
+        let done = reason != StopReason::IterationLimit || stats.iterations >= input.max_iterations;
+        stats.stopped_by = reason;
+        report(&mut progress, stats, energy, energy + penalty)?;
+        if done {
+            return Ok(());
+        }
+        global_step(prep, input, target, rot, x, rhs, delta, stats)?;
+        stats.iterations += 1;
+    }
+}
+
+/// The Anderson-accelerated iteration (Peng et al. 2018) from the initial
+/// guess in `state`, over the solved coordinates of the points: each
+/// iteration takes the plain global step `g = G(x)` from the rotations
+/// fitted at `x`, extrapolates from the history, fits rotations at the
+/// extrapolated point and keeps it only when its penalised objective
+/// `E(x, R(x)) + penalty` is below the current one; otherwise it takes `g`
+/// and forgets the history. So the objective never increases. Energies
+/// and objectives are recorded with the rotations fitted to the points.
+fn accelerated<const D: usize>(
+    prep: &Prepared,
+    input: &SolveInput<D>,
+    target: &[[f64; D]],
+    state: State<'_, D>,
+    buffers: Buffers<'_>,
+    stats: &mut ArapStats,
+    mut progress: Option<&mut dyn FnMut(Progress) -> bool>,
+) -> Result<()> {
+    let (x, rot, warm) = state;
+    let (rhs, delta) = buffers;
+    let solved = input.solved.clone();
+    let mut history = Anderson::new(input.anderson);
+    let mut energy = fit_and_measure(prep, input, x, rot, warm, stats);
+    let mut objective = energy + penalty(prep, x, target);
+    loop {
+        stats.energy.push(energy);
+        stats.objective.push(objective);
+        // The first iteration is a plain step (no history yet): a small
+        // plain step says little when the plain iteration crawls, so the
+        // rules apply from the first accelerated attempt on.
+        let reason = if stats.iterations < MIN_ACCELERATED_ITERATIONS {
+            StopReason::IterationLimit
+        } else {
+            stop_rule(stats, input.tolerance, input.objective_tolerance)
+        };
+        let done = reason != StopReason::IterationLimit || stats.iterations >= input.max_iterations;
+        stats.stopped_by = reason;
+        report(&mut progress, stats, energy, objective)?;
+        if done {
+            return Ok(());
+        }
+        let mut g = x.clone();
+        global_step(prep, input, target, rot, &mut g, rhs, delta, stats)?;
+        let gf = flatten(&g, &solved);
+        let f: Vec<f64> = gf
+            .par_iter()
+            .zip(flatten(x, &solved).par_iter())
+            .map(|(a, b)| a - b)
+            .collect();
+        let mut taken = false;
+        if let Some(candidate) = history.step(&gf, &f) {
+            let mut xa = x.clone();
+            unflatten(&candidate, &solved, &mut xa);
+            let (mut ra, mut wa) = (rot.clone(), warm.clone());
+            let ea = fit_and_measure(prep, input, &xa, &mut ra, &mut wa, stats);
+            let oa = ea + penalty(prep, &xa, target);
+            if oa.is_finite() && oa < objective {
+                let change = max_spatial_change(x, &xa, &input.spatial);
+                *stats.max_change.last_mut().expect("pushed by global_step") = change;
+                (*x, *rot, *warm) = (xa, ra, wa);
+                (energy, objective) = (ea, oa);
+                stats.anderson_accepted += 1;
+                taken = true;
+            } else {
+                stats.anderson_rejected += 1;
+                history.reset();
+                history.step(&gf, &f);
+            }
+        }
+        if !taken {
+            *x = g;
+            energy = fit_and_measure(prep, input, x, rot, warm, stats);
+            objective = energy + penalty(prep, x, target);
+        }
+        stats.iterations += 1;
+    }
+}
+
+/// Fits the rotations to `x` (the local step) and returns the energy with
+/// the fitted rotations (SR-ARAP: with their smoothness term).
+fn fit_and_measure<const D: usize>(
+    prep: &Prepared,
+    input: &SolveInput<D>,
+    x: &[[f64; D]],
+    rot: &mut [Mat<D>],
+    warm: &mut [Mat<D>],
+    stats: &mut ArapStats,
+) -> f64 {
+    let start = Instant::now();
+    local_step(prep, input.rest, x, input.rotation_smoothness, rot, warm);
+    let energy = energy_at(prep, input.rest, x, input.rotation_smoothness, rot);
+    stats.local_seconds += start.elapsed().as_secs_f64();
+    energy
+}
+
+/// The solved coordinates of `x`, coordinate-major: `solved.len() * n`.
+fn flatten<const D: usize>(x: &[[f64; D]], solved: &Range<usize>) -> Vec<f64> {
+    solved
+        .clone()
+        .flat_map(|c| x.iter().map(move |p| p[c]))
+        .collect()
+}
+
+/// Writes `flat` (as from [`flatten`]) into the solved coordinates of `x`.
+fn unflatten<const D: usize>(flat: &[f64], solved: &Range<usize>, x: &mut [[f64; D]]) {
+    let n = x.len();
+    for (k, c) in solved.clone().enumerate() {
+        for (p, v) in x.iter_mut().zip(&flat[k * n..(k + 1) * n]) {
+            p[c] = *v;
+        }
+    }
+}
+
+/// The largest change of a spatial coordinate from `a` to `b`.
+fn max_spatial_change<const D: usize>(
+    a: &[[f64; D]],
+    b: &[[f64; D]],
+    spatial: &Range<usize>,
+) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| {
+            spatial
+                .clone()
+                .map(|c| (p[c] - q[c]).abs())
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// `E(X', R)`: the ARAP energy of the points with the given rotations, plus
+/// the rotation-smoothness term of `R` when there is one.
+fn energy_at<const D: usize>(
+    prep: &Prepared,
+    rest: &[[f64; D]],
+    x: &[[f64; D]],
+    smoothness: Option<&RotationSmoothness>,
+    rot: &[Mat<D>],
+) -> f64 {
+    let energies: Vec<f64> = (0..x.len())
+        .into_par_iter()
+        .map(|a| {
+            let ra = &rot[a];
+            let mut energy = 0.0;
+            for (b, w) in prep.graph.edges(a) {
+                for c in 0..D {
+                    let re: f64 = (0..D).map(|d| ra[c][d] * (rest[a][d] - rest[b][d])).sum();
+                    energy += w * ((x[a][c] - x[b][c]) - re).powi(2);
+                }
+            }
+            if let Some(sm) = smoothness {
+                energy += sm.energy_at(a, rot);
+            }
+            energy
+        })
+        .collect();
+    deterministic_sum(&energies)
 }
 
 /// `X' <- X' + A^-1 r` on the solved columns, `r` assembled edge by edge

@@ -131,6 +131,7 @@ fn plan(
             .or(file.max_iterations)
             .unwrap_or(defaults.max_iterations),
         time,
+        anderson: args.anderson.unwrap_or(defaults.anderson),
         ..defaults
     };
     if !(options.beta.is_finite() && options.beta > 0.0) {
@@ -189,12 +190,16 @@ fn report(
             "temporal_anchors": plan.options.anchor_window_ends,
             "roi_boundary_anchors": plan.options.anchor_roi_boundary,
             "max_iterations": plan.options.max_iterations,
+            "anderson_history": plan.options.anderson,
             "weighting": describe(&plan.options.weighting),
             "kappa": st.kappa,
         },
         "iterations": st.iterations,
         "converged": st.converged,
         "stopped_by": stop_reason(st.stopped_by),
+        "anderson_accepted": st.anderson_accepted,
+        "anderson_rejected": st.anderson_rejected,
+        "key_frame_iterations": st.key_frame_iterations,
         "energy": st.energy,
         "objective": st.objective,
         "max_change": st.max_change,
