@@ -11,7 +11,9 @@
 //!   the key frame's static system is refactorised and both stages start
 //!   from the rest points with `R = I`;
 //! * *drag*: the handles are given once, then every step moves their targets
-//!   ([`ArapSession::set_key_frame_targets`]) and deforms warm.
+//!   ([`ArapSession::set_key_frame_targets`]) and deforms warm;
+//! * *drag, plain*: the same with the Anderson acceleration off
+//!   (`anderson: 0`), the local/global iteration of the previous release.
 //!
 //! Printed: per-step `deform` seconds after the first (median, worst), their
 //! ratio, the iterations, and how far each drag step's result is from the
@@ -78,9 +80,10 @@ struct Run {
     results: Vec<Vec<Vec3>>,
 }
 
-fn run(lap: &Laplacian, window: (usize, usize), key: usize, drag: bool) -> Run {
+fn run(lap: &Laplacian, window: (usize, usize), key: usize, drag: bool, anderson: usize) -> Run {
     let options = ArapOptions {
         warm_start: drag,
+        anderson,
         ..ArapOptions::default()
     };
     let mut s = ArapSession::with_laplacian(lap, options).expect("session");
@@ -118,8 +121,10 @@ fn bench(name: &str, window: (usize, usize), key: usize) {
     let Some(seq) = load(name) else { return };
     let lap = Laplacian::new(seq.clone(), &LaplacianOptions::default()).expect("operator");
     let tolerance = DEFAULT_RELATIVE_TOLERANCE * seq.bounding_box_diagonal();
-    let old = run(&lap, window, key, false);
-    let new = run(&lap, window, key, true);
+    let m = meshseq::DEFAULT_ANDERSON_HISTORY;
+    let old = run(&lap, window, key, false, m);
+    let new = run(&lap, window, key, true, m);
+    let plain = run(&lap, window, key, true, 0);
     let describe = |label: &str, r: &Run| {
         let later = r.seconds[1..].to_vec();
         let worst = later.iter().copied().fold(0.0, f64::max);
@@ -147,6 +152,27 @@ fn bench(name: &str, window: (usize, usize), key: usize) {
     );
     let (old_med, old_worst) = describe("rebuild + cold", &old);
     let (new_med, new_worst) = describe("set targets + warm", &new);
+    let (plain_med, _) = describe("set targets + warm, plain iteration", &plain);
+    let accuracy = |r: &Run| {
+        r.results
+            .iter()
+            .zip(&old.results)
+            .map(|(a, b)| {
+                a.iter()
+                    .zip(b)
+                    .map(|(p, q)| norm(sub(*p, *q)))
+                    .fold(0.0, f64::max)
+                    / tolerance
+            })
+            .fold(0.0, f64::max)
+    };
+    println!(
+        "  median ratio plain / accelerated drag {:.2}x; largest distance from the cold \
+         accelerated result: accelerated drag {:.2}, plain drag {:.2} tolerances",
+        plain_med / new_med,
+        accuracy(&new),
+        accuracy(&plain)
+    );
     let distance: Vec<f64> = old
         .results
         .iter()
