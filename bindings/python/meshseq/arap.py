@@ -7,7 +7,7 @@ import numpy as np
 
 from . import _library as L
 from ._handle import Handle, out_handle
-from .errors import CancelledError
+from ._progress import ProgressCallback
 
 _TIME = {"free": 0, "fixed": 1}
 _WEIGHTING = {"dec": 0, "uniform": 1, "uniform-gaussian-time": 2}
@@ -141,29 +141,12 @@ class ArapSession(Handle):
         lib = L.lib()
         stats = L.ArapStats()
         stats.struct_size = ctypes.sizeof(L.ArapStats)
-        raised = []
-        if progress is None:
-            callback = L.PROGRESS_FN()
-        else:
-            def trampoline(_user, p):
-                try:
-                    q = p.contents
-                    stop = progress(Progress(q.iteration, q.energy, q.objective, q.max_change))
-                    return 1 if stop else 0
-                except BaseException as e:  # re-raised after the call
-                    raised.append(e)
-                    return 1
-
-            callback = L.PROGRESS_FN(trampoline)
-        status = lib.meshseq_arap_deform(self._handle(), callback, None, ctypes.byref(stats))
-        if raised:
-            # The callback's exception, chained to the cancellation it caused.
-            try:
-                L.check(status)
-            except CancelledError as cancelled:
-                raise raised[0] from cancelled
-            raise raised[0]
-        L.check(status)
+        callback = ProgressCallback(
+            L.PROGRESS_FN, progress,
+            lambda q: Progress(q.iteration, q.energy, q.objective, q.max_change))
+        status = lib.meshseq_arap_deform(self._handle(), callback.c_callback, None,
+                                         ctypes.byref(stats))
+        callback.check(status)
         return ArapStats(
             iterations=stats.iterations,
             converged=bool(stats.converged),
