@@ -115,7 +115,65 @@ class ArapStats(ctypes.Structure):
     ]
 
 
+class SpectrumOptions(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", c_size_t),
+        ("k", c_size_t),
+        ("sigma", c_double),
+        ("tolerance", c_double),
+        ("block_size", c_size_t),
+        ("max_restarts", c_size_t),
+    ]
+
+
+class SpectrumProgress(ctypes.Structure):
+    _fields_ = [
+        ("steps", c_size_t),
+        ("restarts", c_size_t),
+        ("solves", c_size_t),
+        ("converged", c_size_t),
+        ("wanted", c_size_t),
+    ]
+
+
+class SpectrumStats(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", c_size_t),
+        ("steps", c_size_t),
+        ("restarts", c_size_t),
+        ("solves", c_size_t),
+        ("kernel_dimension", c_size_t),
+        ("sigma", c_double),
+        ("lambda_bound", c_double),
+        ("max_residual", c_double),
+        ("orthonormality_error", c_double),
+        ("factor_seconds", c_double),
+        ("solve_seconds", c_double),
+        ("basis_seconds", c_double),
+        ("total_seconds", c_double),
+    ]
+
+
+class SmoothingOptions(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", c_size_t),
+        ("strength", c_double),
+        ("beta", c_double),
+        ("iterations", c_uint32),
+        ("reassemble", c_uint32),
+        ("spatial_dual", c_uint32),
+        ("degenerate_policy", c_uint32),
+        ("restore_volume", c_uint32),
+    ]
+
+
+class SmoothingProgress(ctypes.Structure):
+    _fields_ = [("steps_done", c_size_t), ("steps_total", c_size_t)]
+
+
 PROGRESS_FN = ctypes.CFUNCTYPE(c_int32, c_void_p, P(ArapProgress))
+SPECTRUM_PROGRESS_FN = ctypes.CFUNCTYPE(c_int32, c_void_p, P(SpectrumProgress))
+SMOOTHING_PROGRESS_FN = ctypes.CFUNCTYPE(c_int32, c_void_p, P(SmoothingProgress))
 
 # Opaque handles are passed as void pointers.
 _H = c_void_p
@@ -189,6 +247,28 @@ _PROTOTYPES = {
     "meshseq_arap_deform": (c_int32, [_H, PROGRESS_FN, c_void_p, P(ArapStats)]),
     "meshseq_arap_history": (c_int32, [_H, c_void_p, c_void_p, c_size_t, P(c_size_t)]),
     "meshseq_arap_positions_f64": (c_int32, [_H, c_void_p, c_size_t]),
+    # smoothing
+    "meshseq_smoothing_options_default": (c_int32, [P(SmoothingOptions)]),
+    "meshseq_smooth": (
+        c_int32,
+        [_H, P(SmoothingOptions), c_void_p, c_size_t, c_void_p, c_size_t,
+         SMOOTHING_PROGRESS_FN, c_void_p, _PH],
+    ),
+    # spectrum
+    "meshseq_spectrum_options_default": (c_int32, [P(SpectrumOptions)]),
+    "meshseq_spectrum_new": (
+        c_int32,
+        [_H, P(SpectrumOptions), SPECTRUM_PROGRESS_FN, c_void_p, P(SpectrumStats), _PH],
+    ),
+    "meshseq_spectrum_free": (None, [_H]),
+    "meshseq_spectrum_dims": (c_int32, [_H, P(c_size_t), P(c_size_t)]),
+    "meshseq_spectrum_eigenvalues": (c_int32, [_H, c_void_p, c_size_t]),
+    "meshseq_spectrum_eigenvectors": (c_int32, [_H, c_void_p, c_size_t]),
+    "meshseq_spectrum_eigenvector": (c_int32, [_H, c_size_t, c_void_p, c_size_t]),
+    "meshseq_spectrum_coefficients": (c_int32, [_H, c_void_p, c_size_t, c_void_p]),
+    "meshseq_spectrum_reconstruct": (c_int32, [_H, c_void_p, c_size_t, c_void_p]),
+    "meshseq_spectrum_filter": (c_int32, [_H, c_void_p, c_size_t, c_void_p, c_void_p]),
+    "meshseq_spectrum_heat_kernel_signature": (c_int32, [_H, c_void_p, c_size_t, c_void_p]),
 }
 
 _lock = threading.Lock()
