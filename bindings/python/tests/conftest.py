@@ -75,3 +75,34 @@ def octahedron(k=3):
     )
     frames = np.stack([v * [1 + 0.1 * j, 1, 1] for j in range(k)])
     return f, frames
+
+
+def sphere(subdivisions=2, k=4):
+    """A closed genus-0 mesh: the octahedron subdivided ``subdivisions`` times
+    onto the unit sphere (V = 4^s * 4 + 2; 66 for s = 2), over ``k`` frames
+    stretching in x and moving in z. Returns ``(F x 3, K x V x 3)``."""
+    import numpy as np
+
+    f, x = octahedron(k=1)
+    v = [tuple(p) for p in x[0]]
+    tris = [tuple(t) for t in f.tolist()]
+    for _ in range(subdivisions):
+        mid = {}
+
+        def midpoint(a, b):
+            key = (min(a, b), max(a, b))
+            if key not in mid:
+                mid[key] = len(v)
+                v.append(tuple((np.array(v[a]) + np.array(v[b])) / 2))
+            return mid[key]
+
+        new = []
+        for a, b, c in tris:
+            ab, bc, ca = midpoint(a, b), midpoint(b, c), midpoint(c, a)
+            new += [(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca)]
+        tris = new
+    p = np.array(v)
+    p /= np.linalg.norm(p, axis=1, keepdims=True)
+    frames = np.stack([p * [1 + 0.1 * j, 1, 1] + [0, 0, 0.05 * j] for j in range(k)])
+    return np.array(tris, dtype=np.uint32), frames
+
