@@ -20,6 +20,7 @@ from .factor import Factor
 from .laplacian import Laplacian
 from .point_cache import PointCache, read_point_cache, write_mdd, write_pc2
 from .sequence import Sequence, read_cache, read_obj_dir
+from .smoothing import SmoothingProgress, smooth
 from .spectrum import Spectrum, SpectrumProgress, SpectrumStats
 
 __version__ = "0.1.0"

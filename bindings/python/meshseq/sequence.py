@@ -154,6 +154,19 @@ class Sequence(Handle):
         L.check(L.lib().meshseq_sequence_bounding_box(self._handle(), _ptr(lo), _ptr(hi)))
         return lo, hi
 
+    def smoothed(self, strength=1.0, beta=1.0, iterations=1, reassemble=True,
+                 spatial_dual="cotangent", degenerate="fail", restore_volume=False,
+                 held_vertices=(), held_frames=(), progress=None):
+        """The space-time smoothed copy of this sequence, a new :class:`Sequence`
+        (same triangles and times): :func:`meshseq.smooth` of ``self``, whose
+        documentation gives the arguments."""
+        from .smoothing import smooth
+
+        return smooth(self, strength=strength, beta=beta, iterations=iterations,
+                      reassemble=reassemble, spatial_dual=spatial_dual, degenerate=degenerate,
+                      restore_volume=restore_volume, held_vertices=held_vertices,
+                      held_frames=held_frames, progress=progress)
+
     def __repr__(self):
         if self.closed:
             return "<meshseq.Sequence (closed)>"

@@ -106,3 +106,20 @@ def sphere(subdivisions=2, k=4):
     frames = np.stack([p * [1 + 0.1 * j, 1, 1] + [0, 0, 0.05 * j] for j in range(k)])
     return np.array(tris, dtype=np.uint32), frames
 
+
+def grid(n=12, k=5):
+    """An open flat mesh: ``n x n`` vertices on the unit square (z = 0), two
+    triangles per cell, over ``k`` frames translating in x. Returns
+    ``(F x 3, K x V x 3, boundary vertex indices)``."""
+    import numpy as np
+
+    u, v = (a.ravel() for a in np.meshgrid(np.linspace(0, 1, n), np.linspace(0, 1, n),
+                                           indexing="ij"))
+    p = np.stack([u, v, np.zeros(n * n)], axis=1)
+    idx = np.arange(n * n).reshape(n, n)
+    a, b, c, d = (idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(),
+                  idx[:-1, 1:].ravel())
+    f = np.concatenate([np.stack([a, b, c], axis=1), np.stack([a, c, d], axis=1)])
+    frames = np.stack([p + [0.05 * j, 0, 0] for j in range(k)])
+    boundary = np.flatnonzero((u == 0) | (u == 1) | (v == 0) | (v == 1))
+    return f.astype(np.uint32), frames, boundary
