@@ -46,3 +46,26 @@ def test_1000_handles_of_each_kind_leave_rss_stable(meshseq):
         # A leak of one sequence, Laplacian, factor and session per round
         # would be several KiB each time, megabytes over 1000 rounds.
         assert grown < 1024, f"RSS grew by {grown} KiB (with={use_with})"
+
+
+
+def test_spectra_and_smoothed_sequences_are_released(meshseq):
+    """Their C objects are freed by close(), a with block, or as soon as the
+    last reference goes (no reference cycle through a progress callable)."""
+    import weakref
+
+    f, x = octahedron(k=4)
+    seq = meshseq.Sequence(f, x)
+    lap = meshseq.Laplacian(seq)
+    with meshseq.Spectrum(lap, 2, block_size=1, progress=lambda p: None) as s, \
+            seq.smoothed(progress=lambda p: None) as out:
+        fins = [s._finalizer, out._finalizer]
+        assert all(fin.alive for fin in fins)
+    assert s.closed and out.closed and not any(fin.alive for fin in fins)
+
+    s = meshseq.Spectrum(lap, 2, block_size=1, progress=lambda p: None)
+    out = seq.smoothed(progress=lambda p: None)
+    fins = [s._finalizer, out._finalizer]
+    refs = [weakref.ref(s), weakref.ref(out)]
+    del s, out  # freed at once by reference counting, no collection needed
+    assert not any(r() for r in refs) and not any(fin.alive for fin in fins)
