@@ -109,7 +109,7 @@ def test_a_progress_exception_cancels_and_is_reraised(meshseq, noisy):
 
 def test_bad_options_raise(meshseq, noisy):
     _, seq = noisy
-    with pytest.raises(meshseq.InvalidArgumentError, match="strength") as info:
+    with pytest.raises(meshseq.InvalidArgumentError, match="strength must be finite and >= 0") as info:
         seq.smoothed(strength=-1.0)
     assert info.value.status_name == "MESHSEQ_ERR_INVALID_ARGUMENT"
     with pytest.raises(meshseq.InvalidArgumentError, match="strength"):
@@ -124,9 +124,9 @@ def test_bad_options_raise(meshseq, noisy):
         seq.smoothed(spatial_dual="nope")
     with pytest.raises(ValueError, match="degenerate"):
         seq.smoothed(degenerate="ignore")
-    with pytest.raises(meshseq.IndexOutOfRangeError):
+    with pytest.raises(meshseq.IndexOutOfRangeError, match="held vertex"):
         seq.smoothed(held_vertices=[seq.n_vertices])
-    with pytest.raises(meshseq.IndexOutOfRangeError):
+    with pytest.raises(meshseq.IndexOutOfRangeError, match="held frame"):
         seq.smoothed(held_frames=[seq.n_frames])
     with pytest.raises(TypeError, match="held_frames"):
         seq.smoothed(held_frames=[0.5])

@@ -95,7 +95,7 @@ def test_coefficients_reconstruct_and_filter(meshseq, operator, spectrum):
         s.filter(x, np.ones(K_PAIRS - 1))
     bad = np.ones(K_PAIRS)
     bad[2] = np.nan
-    with pytest.raises(meshseq.InvalidArgumentError, match="gain"):
+    with pytest.raises(meshseq.InvalidArgumentError, match=r"gain\[2\]"):
         s.filter(x, bad)
     with pytest.raises(TypeError):
         s.coefficients(np.zeros(lap.n, dtype=complex))
@@ -114,7 +114,7 @@ def test_heat_kernel_signature(meshseq, operator, spectrum):
     # Decreasing in t at every vertex-frame.
     assert np.all(np.diff(h, axis=1) <= 0)
     assert h.reshape(seq.n_frames, seq.n_vertices, len(times)).shape == (4, 66, 3)
-    with pytest.raises(meshseq.InvalidArgumentError, match="time"):
+    with pytest.raises(meshseq.InvalidArgumentError, match=r"times\[1\]"):
         s.heat_kernel_signature([0.5, -1.0])
 
 
@@ -145,21 +145,21 @@ def test_bad_options_raise_with_a_message(meshseq, operator, spectrum):
     _, lap = operator
     with pytest.raises(meshseq.InvalidArgumentError) as info:
         meshseq.Spectrum(lap, 0)
-    assert "k" in info.value.message
-    with pytest.raises(meshseq.InvalidArgumentError, match="k") as info:
-        meshseq.Spectrum(lap, lap.n)  # k + 3 * block_size must stay below n
+    assert "k must be >= 1" in info.value.message
+    with pytest.raises(meshseq.InvalidArgumentError, match=r"k \+ 3 \* block_size") as info:
+        meshseq.Spectrum(lap, lap.n - 12)  # k + 3 * block_size must stay below n
     assert info.value.status_name == "MESHSEQ_ERR_INVALID_ARGUMENT"
-    with pytest.raises(meshseq.InvalidArgumentError, match="sigma"):
+    with pytest.raises(meshseq.InvalidArgumentError, match="sigma must be"):
         meshseq.Spectrum(lap, 4, sigma=1.0)
-    with pytest.raises(meshseq.InvalidArgumentError, match="tolerance"):
+    with pytest.raises(meshseq.InvalidArgumentError, match="tolerance must be"):
         meshseq.Spectrum(lap, 4, tolerance=2.0)
-    with pytest.raises(meshseq.InvalidArgumentError, match="block_size"):
+    with pytest.raises(meshseq.InvalidArgumentError, match="block_size must be >= 1"):
         meshseq.Spectrum(lap, 4, block_size=0)
     with pytest.raises(ValueError, match="k must be >= 0"):
         meshseq.Spectrum(lap, -1)
     with pytest.raises(TypeError, match="k must be an integer"):
         meshseq.Spectrum(lap, 2.5)
-    with pytest.raises(meshseq.InvalidArgumentError, match="index"):
+    with pytest.raises(meshseq.InvalidArgumentError, match="index 8 is out of range"):
         spectrum.eigenvector(K_PAIRS)
 
 
