@@ -21,7 +21,7 @@ def _void(a):
 @dataclass(frozen=True)
 class Progress:
     """Passed to a progress callable after the initial guess (``iteration`` 0)
-    and after every iteration."""
+    and after every iteration, of each stage (see :meth:`ArapSession.deform`)."""
 
     iteration: int
     energy: float
@@ -133,7 +133,9 @@ class ArapSession(Handle):
         """Runs the edit and returns :class:`ArapStats`.
 
         ``progress``: a callable taking a :class:`Progress`, called after the
-        initial guess and after every iteration (from a library thread);
+        initial guess and after every iteration of every stage (from a library
+        thread): the static edits of handle key frames first, in frame order,
+        each counting from 0, then the space-time iteration;
         returning a true value cancels (:class:`meshseq.CancelledError`), and an
         exception it raises cancels the run and is re-raised here. On any
         failure the session keeps its previous result.

@@ -49,7 +49,13 @@ def test_an_edit_equals_the_cli_edit(meshseq, cli, cow_dir, cow, tmp_path):
     assert got.shape == (24, 2904, 3)
     np.testing.assert_array_equal(got.view(np.uint64), expected.view(np.uint64))
     assert stats.iterations >= 1
-    assert [p.iteration for p in seen] == list(range(stats.iterations + 1))
+    # The static edit of the key frame is reported first (counting from 0),
+    # then the space-time iteration: its initial guess and every iteration.
+    iterations = [p.iteration for p in seen]
+    n_space_time = stats.iterations + 1
+    assert iterations[-n_space_time:] == list(range(n_space_time))
+    key_stage = iterations[:-n_space_time]
+    assert key_stage == list(range(len(key_stage)))
     assert energy.shape == (stats.iterations + 1,)
     assert np.all(np.diff(objective) <= 1e-12 * objective[:-1])
     # Outside the window nothing moved; inside, the top moved by about `shift`.
