@@ -124,9 +124,13 @@ pub use arap::{
 pub use connectivity::{Connectivity, NO_TRIANGLE};
 pub use duals::{DualMeasures, QuadratureStats, SpatialDual};
 pub use error::{Error, ErrorKind, Result};
-pub use factor::{Diagonal, Factor, FactorOptions, Ordering, SystemSpec};
+pub use factor::{
+    Diagonal, Factor, FactorOptions, FactorProgress, FactorStage, Ordering, SystemSpec,
+};
 pub use noise::{Noise, NoiseModel, NoiseRng, vertex_normals};
-pub use operator::{Laplacian, LaplacianOptions, space_time_pattern};
+pub use operator::{
+    Laplacian, LaplacianOptions, LaplacianProgress, LaplacianStage, space_time_pattern,
+};
 pub use quadrature::Quadrature;
 pub use sequence::{Degeneracies, DegeneratePolicy, MeshSequence, SequenceOptions};
 pub use smoothing::{

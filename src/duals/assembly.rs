@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use super::options::{DualOptions, SpatialDual};
 use super::prism::{NOT_ADAPTIVE, prism};
-use crate::error::{Result, try_vec};
+use crate::error::{Error, ErrorKind, Result, try_vec};
 use crate::geometry::{norm, sub};
 use crate::sequence::MeshSequence;
 
@@ -38,17 +38,50 @@ pub(super) struct IntervalSums {
 /// over its triangles, so the sums do not depend on the thread count); the
 /// first error in (interval, triangle) order is returned. Only these per-frame
 /// sums are kept, not the `(K-1) x F` prism integrals.
+///
+/// With `progress`, the intervals run in chunks of as many intervals as the
+/// pool has threads, and `progress(done, K-1)` is called on the calling
+/// thread after each chunk (`done` intervals finished); `false` stops with
+/// [`ErrorKind::Cancelled`]. Every interval is computed alone, so the chunks
+/// change no bit of the sums.
 pub(super) fn interval_sums(
     seq: &MeshSequence,
     opts: &DualOptions,
     big_h: &[f64],
+    mut progress: Option<&mut dyn FnMut(usize, usize) -> bool>,
 ) -> Result<Vec<IntervalSums>> {
     let n_tris = seq.n_triangles();
-    let sums: Vec<Result<IntervalSums>> = (0..seq.n_frames() - 1)
-        .into_par_iter()
-        .map(|k| one_interval(seq, opts, &big_h[k * n_tris..(k + 1) * n_tris], k))
-        .collect();
-    sums.into_iter().collect()
+    let n_intervals = seq.n_frames() - 1;
+    let chunk = match progress {
+        Some(_) => rayon::current_num_threads().max(1),
+        None => n_intervals.max(1),
+    };
+    let mut out = Vec::new();
+    out.try_reserve_exact(n_intervals)?;
+    let mut begin = 0;
+    while begin < n_intervals {
+        let end = (begin + chunk).min(n_intervals);
+        let sums: Vec<Result<IntervalSums>> = (begin..end)
+            .into_par_iter()
+            .map(|k| one_interval(seq, opts, &big_h[k * n_tris..(k + 1) * n_tris], k))
+            .collect();
+        for s in sums {
+            out.push(s?);
+        }
+        begin = end;
+        if let Some(cb) = progress.as_deref_mut()
+            && !cb(end, n_intervals)
+        {
+            return Err(Error::new(
+                ErrorKind::Cancelled,
+                format!(
+                    "operator assembly cancelled by the progress callback in the measures \
+                     stage, after {end} of {n_intervals} frame intervals"
+                ),
+            ));
+        }
+    }
+    Ok(out)
 }
 
 fn one_interval(

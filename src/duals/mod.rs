@@ -65,13 +65,25 @@ impl DualMeasures {
     /// half interval; under [`DegeneratePolicy::Skip`] the triangle gets zero
     /// weight on that half interval instead).
     pub(crate) fn new(seq: &MeshSequence, opts: &DualOptions) -> Result<Self> {
+        Self::with_progress(seq, opts, None)
+    }
+
+    /// [`new`](Self::new), calling `progress(done, K-1)` after each chunk of
+    /// frame intervals integrated (see `assembly::interval_sums`); `false`
+    /// cancels ([`ErrorKind::Cancelled`](crate::error::ErrorKind::Cancelled)).
+    /// The measures do not depend on whether a callback is given.
+    pub(crate) fn with_progress(
+        seq: &MeshSequence,
+        opts: &DualOptions,
+        progress: Option<&mut dyn FnMut(usize, usize) -> bool>,
+    ) -> Result<Self> {
         if opts.degenerate == DegeneratePolicy::Fail {
             reject_degeneracies(seq)?;
         }
         // Every array here is K x V, K x E or (K-1) x F: allocated fallibly.
         let temporal_lengths = temporal_lengths(seq, opts.beta)?;
         let prism_lengths = prism_lengths(seq, &temporal_lengths)?;
-        let sums = interval_sums(seq, opts, &prism_lengths)?;
+        let sums = interval_sums(seq, opts, &prism_lengths, progress)?;
         let stats = total_stats(&sums);
         let mass = mass(seq, &sums)?;
         let spatial_weights = spatial_weights(seq, opts.spatial_dual, &sums)?;

@@ -16,6 +16,8 @@
 mod metis;
 mod numeric;
 mod ordering;
+#[cfg(test)]
+mod progress_tests;
 mod solve;
 mod system;
 
@@ -90,6 +92,65 @@ impl Default for FactorOptions {
             parallel: false,
         }
     }
+}
+
+/// The stage of a factorisation reported to its progress callback
+/// ([`Factor::new_with_progress`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FactorStage {
+    /// The fill-reducing ordering and faer's symbolic analysis: `total = 2`,
+    /// `done = 0` before the ordering, `1` after it, `2` after the symbolic
+    /// analysis.
+    Analysis,
+    /// The numeric LLᵀ. meshseq's own supernodal factorisation
+    /// ([`FactorOptions::parallel`] with [`FactorOptions::supernodal`])
+    /// counts supernodes (`total` of them), reported after its independent
+    /// subtrees and after every level of the supernodes above them. faer's
+    /// numeric factorisation (sequential or simplicial) is one call:
+    /// `total = 1`, reported before (`done = 0`) and after it (`done = 1`).
+    /// The last report (`done = total`) comes once the pivots are checked.
+    Numeric,
+}
+
+/// Reported to the progress callback of [`Factor::new_with_progress`] and
+/// [`Factor::refactor_with_progress`]; returning `false` cancels
+/// ([`ErrorKind::Cancelled`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FactorProgress {
+    /// The stage running.
+    pub stage: FactorStage,
+    /// Units of the stage done (see [`FactorStage`]).
+    pub done: usize,
+    /// Units of the stage in all.
+    pub total: usize,
+}
+
+/// The progress callback of a factorisation, if any.
+type FactorCallback<'a, 'b> = &'a mut Option<&'b mut dyn FnMut(FactorProgress) -> bool>;
+
+/// Calls `progress` (if any): the error when it asks to stop.
+fn report(progress: FactorCallback, stage: FactorStage, done: usize, total: usize) -> Result<()> {
+    let Some(cb) = progress.as_deref_mut() else {
+        return Ok(());
+    };
+    if cb(FactorProgress { stage, done, total }) {
+        Ok(())
+    } else {
+        Err(cancelled(stage, done, total))
+    }
+}
+
+fn cancelled(stage: FactorStage, done: usize, total: usize) -> Error {
+    let at = match stage {
+        FactorStage::Analysis => format!(
+            "the analysis stage (ordering and symbolic analysis), at step {done} of {total}"
+        ),
+        FactorStage::Numeric => format!("the numeric stage, at {done} of {total}"),
+    };
+    Error::new(
+        ErrorKind::Cancelled,
+        format!("factorisation cancelled by the progress callback in {at}"),
+    )
 }
 
 /// Extra non-negative diagonal `d` (soft constraints), over global unknowns.
@@ -265,10 +326,12 @@ fn validate(spec: &SystemSpec) -> Result<()> {
 }
 
 impl Analysis {
-    fn new(spec: &SystemSpec, opts: &FactorOptions) -> Result<Analysis> {
+    fn new(spec: &SystemSpec, opts: &FactorOptions, progress: FactorCallback) -> Result<Analysis> {
         let s = spec.stiffness;
         let free = FreeSet::new(s.n(), spec.free);
+        report(progress, FactorStage::Analysis, 0, 2)?;
         let (perm, fill) = order(spec, opts, &free)?;
+        report(progress, FactorStage::Analysis, 1, 2)?;
         let perm_inv = ordering::inverse(&perm);
         let pp: PermutedPattern = system::permuted_pattern(s, &free, &perm, &perm_inv);
         let n = perm.len();
@@ -292,6 +355,7 @@ impl Analysis {
             }
             _ => None,
         };
+        report(progress, FactorStage::Analysis, 2, 2)?;
         Ok(Analysis {
             free,
             n_vertices: spec.n_vertices,
@@ -386,7 +450,7 @@ impl Analysis {
         )
     }
 
-    fn numeric(&self, alpha: f64, d: Diagonal) -> Result<Vec<f64>> {
+    fn numeric(&self, alpha: f64, d: Diagonal, progress: FactorCallback) -> Result<Vec<f64>> {
         check_alpha(alpha)?;
         let d = self.permuted_diagonal(d)?;
         let values = self.values(alpha, &d)?;
@@ -395,11 +459,28 @@ impl Analysis {
         if let (SymbolicCholeskyRaw::Supernodal(sn), Some(plan)) =
             (self.chol.raw(), &self.numeric_plan)
         {
-            numeric::factorize(sn, plan, a, &mut l, self.par)
-                .map_err(|c| self.not_pd(c, "<= 0".into()))?;
+            let total = sn.n_supernodes();
+            report(progress, FactorStage::Numeric, 0, total)?;
+            // The last report waits for the pivot check below.
+            let mut step = |done: usize| {
+                done == total
+                    || progress.as_deref_mut().is_none_or(|cb| {
+                        cb(FactorProgress {
+                            stage: FactorStage::Numeric,
+                            done,
+                            total,
+                        })
+                    })
+            };
+            numeric::factorize(sn, plan, a, &mut l, self.par, &mut step).map_err(|f| match f {
+                numeric::Failure::Pivot(c) => self.not_pd(c, "<= 0".into()),
+                numeric::Failure::Stopped(done) => cancelled(FactorStage::Numeric, done, total),
+            })?;
             self.check_pivots(&l, &values)?;
+            report(progress, FactorStage::Numeric, total, total)?;
             return Ok(l);
         }
+        report(progress, FactorStage::Numeric, 0, 1)?;
         let req = self
             .chol
             .factorize_numeric_llt_scratch::<f64>(self.par, Default::default());
@@ -423,6 +504,7 @@ impl Analysis {
             return Err(self.not_pd(index.saturating_sub(shift), "<= 0".into()));
         }
         self.check_pivots(&l, &values)?;
+        report(progress, FactorStage::Numeric, 1, 1)?;
         Ok(l)
     }
 
@@ -517,16 +599,65 @@ impl Factor {
     /// [`ErrorKind::NotPositiveDefinite`] naming the failing unknown (as
     /// frame and vertex when `n_vertices` is given).
     pub fn new(spec: &SystemSpec, opts: &FactorOptions) -> Result<Factor> {
+        Self::build(spec, opts, None)
+    }
+
+    /// [`new`](Self::new), reporting progress: `progress` is called on the
+    /// calling thread, sequentially, in the stages of [`FactorStage`] —
+    /// [`Analysis`](FactorStage::Analysis) (`0`, `1`, `2` of 2), then
+    /// [`Numeric`](FactorStage::Numeric) from `done = 0` to `done = total`
+    /// (the factor complete). Arguments are validated before the first
+    /// call. Returning `false` from any call cancels with
+    /// [`ErrorKind::Cancelled`], the message naming the stage; nothing is
+    /// returned. The factor is bit-identical to the one [`new`](Self::new)
+    /// computes (and, as that one, for any thread count).
+    ///
+    /// Errors: those of [`new`](Self::new), and `Cancelled`.
+    pub fn new_with_progress(
+        spec: &SystemSpec,
+        opts: &FactorOptions,
+        progress: &mut dyn FnMut(FactorProgress) -> bool,
+    ) -> Result<Factor> {
+        Self::build(spec, opts, Some(progress))
+    }
+
+    fn build(
+        spec: &SystemSpec,
+        opts: &FactorOptions,
+        mut progress: Option<&mut dyn FnMut(FactorProgress) -> bool>,
+    ) -> Result<Factor> {
         validate(spec)?;
-        let analysis = Arc::new(Analysis::new(spec, opts)?);
-        let l_values = analysis.numeric(spec.alpha, spec.diagonal)?;
+        let analysis = Arc::new(Analysis::new(spec, opts, &mut progress)?);
+        let l_values = analysis.numeric(spec.alpha, spec.diagonal, &mut progress)?;
         Ok(Factor { analysis, l_values })
     }
 
     /// A factorisation of `alpha M - S + diag(d)` on the same free set and
     /// `S`: only the numeric part is redone, the analysis is shared.
     pub fn refactor(&self, alpha: f64, diagonal: Diagonal) -> Result<Factor> {
-        let l_values = self.analysis.numeric(alpha, diagonal)?;
+        self.refactor_from(alpha, diagonal, None)
+    }
+
+    /// [`refactor`](Self::refactor), reporting the
+    /// [`Numeric`](FactorStage::Numeric) stage to `progress` as
+    /// [`new_with_progress`](Self::new_with_progress) does (there is no
+    /// analysis stage); `false` cancels with [`ErrorKind::Cancelled`].
+    pub fn refactor_with_progress(
+        &self,
+        alpha: f64,
+        diagonal: Diagonal,
+        progress: &mut dyn FnMut(FactorProgress) -> bool,
+    ) -> Result<Factor> {
+        self.refactor_from(alpha, diagonal, Some(progress))
+    }
+
+    fn refactor_from(
+        &self,
+        alpha: f64,
+        diagonal: Diagonal,
+        mut progress: Option<&mut dyn FnMut(FactorProgress) -> bool>,
+    ) -> Result<Factor> {
+        let l_values = self.analysis.numeric(alpha, diagonal, &mut progress)?;
         Ok(Factor {
             analysis: Arc::clone(&self.analysis),
             l_values,

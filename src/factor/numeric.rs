@@ -207,16 +207,23 @@ impl Scratch {
 /// `symbolic.len_val()`); `a_lower` is the lower triangle of `A`, already
 /// permuted. `par` is used for the dense kernels of the largest supernodes.
 ///
-/// Errors: `Err(c)` when the pivot of column `c` is not positive (or NaN): the
-/// first such column in elimination order, as a sequential factorisation would
-/// find it.
+/// `progress(done)` is called on the calling thread after the independent
+/// subtrees and after every level of the top (`done` supernodes factorised,
+/// of `symbolic.n_supernodes()`); returning `false` stops the factorisation.
+/// The reports fall between parallel phases, so they change no bit of `L`.
+///
+/// Errors: [`Failure::Pivot`]`(c)` when the pivot of column `c` is not
+/// positive (or NaN): the first such column in elimination order, as a
+/// sequential factorisation would find it; [`Failure::Stopped`] when
+/// `progress` asked to stop (`l_values` is then partly written).
 pub(crate) fn factorize(
     symbolic: &SymbolicSupernodalCholesky<usize>,
     plan: &NumericPlan,
     a_lower: SparseColMatRef<'_, usize, f64>,
     l_values: &mut [f64],
     par: Par,
-) -> Result<(), usize> {
+    progress: &mut dyn FnMut(usize) -> bool,
+) -> Result<(), Failure> {
     let ns = symbolic.n_supernodes();
     let n = symbolic.nrows();
     let ptr = symbolic.col_ptr_for_val();
@@ -257,12 +264,17 @@ pub(crate) fn factorize(
         .filter_map(Result::err)
         .min();
     if let Some(c) = failed {
-        return Err(c);
+        return Err(Failure::Pivot(c));
     }
+    let mut done = 0;
     for (nodes, panels) in plan.subtrees.iter().zip(parts) {
+        done += nodes.len();
         for (&s, panel) in nodes.iter().zip(panels) {
             slots[s] = Some(panel);
         }
+    }
+    if !progress(done) {
+        return Err(Failure::Stopped(done));
     }
 
     for level in &plan.levels {
@@ -292,13 +304,26 @@ pub(crate) fn factorize(
             .filter_map(Result::err)
             .min();
         if let Some(c) = failed {
-            return Err(c);
+            return Err(Failure::Pivot(c));
         }
         for (&s, panel) in level.iter().zip(panels) {
             slots[s] = Some(panel);
         }
+        done += level.len();
+        if !progress(done) {
+            return Err(Failure::Stopped(done));
+        }
     }
     Ok(())
+}
+
+/// Why [`factorize`] ended without a factor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Failure {
+    /// The pivot of this column is not positive.
+    Pivot(usize),
+    /// The progress callback asked to stop after this many supernodes.
+    Stopped(usize),
 }
 
 /// Moves the panels of `nodes` out of `slots`.

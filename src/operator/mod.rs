@@ -12,6 +12,8 @@
 
 mod assembly;
 mod pattern;
+#[cfg(test)]
+mod progress_tests;
 
 use std::sync::Arc;
 
@@ -111,6 +113,63 @@ impl LaplacianOptions {
     }
 }
 
+/// The stage of an operator assembly reported to its progress callback
+/// ([`Laplacian::new_with_progress`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum LaplacianStage {
+    /// The time integrals of the dual measures (SPEC §3), counted in frame
+    /// intervals (`K-1` in all): most of the work. Only under
+    /// [`Weighting::Dec`]; the uniform weightings measure nothing.
+    Measures,
+    /// The pattern and the values of `W`, `L` and `Delta_u` from the
+    /// weights: `total = 1`, reported before (`done = 0`) and after
+    /// (`done = 1`, the operator complete).
+    Matrices,
+}
+
+/// Reported to the progress callback of [`Laplacian::new_with_progress`];
+/// returning `false` cancels ([`ErrorKind::Cancelled`](crate::ErrorKind::Cancelled)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LaplacianProgress {
+    /// The stage running.
+    pub stage: LaplacianStage,
+    /// Units of the stage done (frame intervals for
+    /// [`LaplacianStage::Measures`]).
+    pub done: usize,
+    /// Units of the stage in all.
+    pub total: usize,
+}
+
+/// The progress callback of an assembly, if any.
+type LaplacianCallback<'a> = Option<&'a mut dyn FnMut(LaplacianProgress) -> bool>;
+
+/// Calls `progress` (if any) with `stage`, `done` of `total`: the error when
+/// it asks to stop.
+fn report(
+    progress: &mut LaplacianCallback,
+    stage: LaplacianStage,
+    done: usize,
+    total: usize,
+) -> Result<()> {
+    let Some(cb) = progress.as_deref_mut() else {
+        return Ok(());
+    };
+    if cb(LaplacianProgress { stage, done, total }) {
+        return Ok(());
+    }
+    let at = match stage {
+        LaplacianStage::Measures => {
+            format!("the measures stage, at {done} of {total} frame intervals")
+        }
+        LaplacianStage::Matrices if done == 0 => "the matrices stage, before it".to_string(),
+        LaplacianStage::Matrices => "the matrices stage, after it".to_string(),
+    };
+    Err(Error::new(
+        crate::error::ErrorKind::Cancelled,
+        format!("operator assembly cancelled by the progress callback in {at}"),
+    ))
+}
+
 /// The space-time Laplacian of one sequence (SPEC §4).
 ///
 /// Shapes: `n = V*K`; [`stiffness`](Self::stiffness), [`symmetric`](Self::symmetric)
@@ -145,12 +204,40 @@ impl Laplacian {
     /// and `Delta_u` are then zero. The uniform weightings compute no
     /// geometric measure, so none of these geometric errors arises for them.
     pub fn new(seq: Arc<MeshSequence>, opts: &LaplacianOptions) -> Result<Laplacian> {
+        Self::build(seq, opts, None)
+    }
+
+    /// [`new`](Self::new), reporting progress: `progress` is called on the
+    /// calling thread, sequentially, first with `done = 0` of each stage
+    /// before its work, then as it advances — under [`Weighting::Dec`]
+    /// [`LaplacianStage::Measures`] after every chunk of frame intervals (as
+    /// many intervals as the rayon pool has threads, so every interval on
+    /// one thread), up to `done = total = K-1`; then
+    /// [`LaplacianStage::Matrices`] with `done = 0` and, the operator
+    /// complete, `done = 1`. Returning `false` from any call cancels with
+    /// [`ErrorKind::Cancelled`](crate::ErrorKind::Cancelled), the message
+    /// naming the stage; nothing is returned. The operator is bit-identical
+    /// to the one [`new`](Self::new) builds, for any thread count.
+    ///
+    /// Errors: those of [`new`](Self::new), and `Cancelled`.
+    pub fn new_with_progress(
+        seq: Arc<MeshSequence>,
+        opts: &LaplacianOptions,
+        progress: &mut dyn FnMut(LaplacianProgress) -> bool,
+    ) -> Result<Laplacian> {
+        Self::build(seq, opts, Some(progress))
+    }
+
+    fn build(
+        seq: Arc<MeshSequence>,
+        opts: &LaplacianOptions,
+        progress: LaplacianCallback,
+    ) -> Result<Laplacian> {
         let opts = &opts.resolved(&seq)?;
         opts.validate()?;
         let template = RowTemplate::new(seq.connectivity());
         let band = TemporalBand::new(seq.n_frames(), seq.n_vertices(), opts.weighting.radius())?;
-        let pattern = space_time_pattern_from(&template, &band)?;
-        Self::assemble(seq, opts, template, band, pattern)
+        Self::assemble(seq, opts, template, band, None, progress)
     }
 
     /// The operator of the same sequence with other options, reusing this
@@ -161,28 +248,56 @@ impl Laplacian {
         let opts = &opts.resolved(seq)?;
         opts.validate()?;
         let band = TemporalBand::new(seq.n_frames(), seq.n_vertices(), opts.weighting.radius())?;
-        let pattern = if band == self.band {
-            self.pattern().clone()
-        } else {
-            space_time_pattern_from(&self.template, &band)?
-        };
-        Self::assemble(seq.clone(), opts, self.template.clone(), band, pattern)
+        let pattern = (band == self.band).then(|| self.pattern().clone());
+        Self::assemble(
+            seq.clone(),
+            opts,
+            self.template.clone(),
+            band,
+            pattern,
+            None,
+        )
     }
 
+    /// The operator on `pattern` (computed from `template` and `band` when
+    /// `None`), reporting to `progress` (see [`Laplacian::new_with_progress`]).
     fn assemble(
         seq: Arc<MeshSequence>,
         opts: &LaplacianOptions,
         template: RowTemplate,
         band: TemporalBand,
-        pattern: Arc<SparsityPattern>,
+        pattern: Option<Arc<SparsityPattern>>,
+        mut progress: LaplacianCallback,
     ) -> Result<Laplacian> {
         let weights = match opts.weighting {
-            Weighting::Dec => Weights::Dec(DualMeasures::new(&seq, &opts.dual_options())?),
+            Weighting::Dec => {
+                let intervals = seq.n_frames() - 1;
+                report(&mut progress, LaplacianStage::Measures, 0, intervals)?;
+                let measures = match progress.as_deref_mut() {
+                    None => DualMeasures::new(&seq, &opts.dual_options())?,
+                    Some(cb) => {
+                        let mut go_on = |done, total| {
+                            cb(LaplacianProgress {
+                                stage: LaplacianStage::Measures,
+                                done,
+                                total,
+                            })
+                        };
+                        DualMeasures::with_progress(&seq, &opts.dual_options(), Some(&mut go_on))?
+                    }
+                };
+                Weights::Dec(measures)
+            }
             uniform => Weights::Uniform(UniformWeights::new(
                 &uniform,
                 &band,
                 seq.connectivity().n_edges(),
             )?),
+        };
+        report(&mut progress, LaplacianStage::Matrices, 0, 1)?;
+        let pattern = match pattern {
+            Some(p) => p,
+            None => space_time_pattern_from(&template, &band)?,
         };
         let stiffness = stiffness_values(&seq, &template, &band, &pattern, &weights)?;
         // Scale factors 1/sqrt(m) and 1/m (0 for a vertex without mass).
@@ -209,7 +324,7 @@ impl Laplacian {
             check_finite(name, values, &pattern, n_vertices, opts.beta)?;
         }
         let spatial_pattern = Arc::new(template.spatial_pattern()?);
-        Ok(Laplacian {
+        let laplacian = Laplacian {
             sequence: seq,
             options: *opts,
             weights,
@@ -219,7 +334,9 @@ impl Laplacian {
             stiffness: CsrMatrix::new(pattern.clone(), stiffness)?,
             symmetric: CsrMatrix::new(pattern.clone(), symmetric)?,
             unsymmetric: CsrMatrix::new(pattern, unsymmetric)?,
-        })
+        };
+        report(&mut progress, LaplacianStage::Matrices, 1, 1)?;
+        Ok(laplacian)
     }
 
     /// The sequence it was built on.
