@@ -85,6 +85,21 @@
 #define MESHSEQ_ORDERING_AMD 2
 
 /**
+ * The fill-reducing ordering and the symbolic analysis: `total` = 2, `done` = 0 before the
+ * ordering, 1 after it, 2 after the symbolic analysis.
+ */
+#define MESHSEQ_FACTOR_STAGE_ANALYSIS 0
+
+/**
+ * The numeric factorisation. The library's own parallel supernodal factorisation (options
+ * `parallel` = 1 and `supernodal` = 1) counts supernodes, reported after the independent subtrees
+ * of the elimination tree and after every level above them; the sequential and the simplicial
+ * factorisations are one call: `total` = 1, `done` = 0 before and 1 after it. The last report
+ * (`done` = `total`) comes once the factor is complete and its pivots checked.
+ */
+#define MESHSEQ_FACTOR_STAGE_NUMERIC 1
+
+/**
  * Static ARAP (Sorkine–Alexa 2007), the default.
  */
 #define MESHSEQ_KEY_FRAME_ARAP 0
@@ -156,6 +171,18 @@
  * Compressed sparse columns.
  */
 #define MESHSEQ_FORMAT_CSC 1
+
+/**
+ * The dual measures' time integrals (DEC weighting only): `done` of `total` = K-1 frame
+ * intervals integrated. Most of the work of meshseq_laplacian_new().
+ */
+#define MESHSEQ_LAPLACIAN_STAGE_MEASURES 0
+
+/**
+ * The pattern and the values of W, L and Delta_u: `total` = 1, reported with `done` = 0 before
+ * and `done` = 1 once the operator is complete.
+ */
+#define MESHSEQ_LAPLACIAN_STAGE_MATRICES 1
 
 /**
  * Zero-area and collapsing triangles are an error (default).
@@ -483,6 +510,37 @@ typedef struct meshseq_system {
 } meshseq_system;
 
 /**
+ * Passed to the factorisation's progress callback; the pointer is valid during the callback
+ * only. The stages come in order, MESHSEQ_FACTOR_STAGE_ANALYSIS then
+ * MESHSEQ_FACTOR_STAGE_NUMERIC, each first reported with `done` = 0, `done` never decreasing
+ * within a stage and ending at `total`.
+ */
+typedef struct meshseq_factor_progress {
+    /**
+     * The stage running: a MESHSEQ_FACTOR_STAGE_* value.
+     */
+    uint32_t stage;
+    /**
+     * Units of the stage done (see MESHSEQ_FACTOR_STAGE_ANALYSIS, MESHSEQ_FACTOR_STAGE_NUMERIC).
+     */
+    size_t done;
+    /**
+     * Units of the stage in all.
+     */
+    size_t total;
+} meshseq_factor_progress;
+
+/**
+ * Factorisation progress callback: return 0 to go on, any other value to cancel (the call then
+ * returns MESHSEQ_ERR_CANCELLED and builds nothing). Called sequentially while
+ * meshseq_factor_new_with_progress() runs, on the calling thread or one of the library's worker
+ * threads; it must not unwind (no C++ throw). It may make const calls on the Laplacian; freeing
+ * the Laplacian from it is refused (the Laplacian stays valid).
+ */
+typedef int32_t (*meshseq_factor_progress_fn)(void *user_data,
+                                              const struct meshseq_factor_progress *progress);
+
+/**
  * Options of meshseq_laplacian_new(). Initialise with
  * meshseq_laplacian_options_default(), then change fields. Read during the call only. An
  * enum field outside its MESHSEQ_ family is MESHSEQ_ERR_INVALID_ARGUMENT, naming the field.
@@ -543,6 +601,38 @@ typedef struct meshseq_laplacian_options {
      */
     double beta_relative;
 } meshseq_laplacian_options;
+
+/**
+ * Passed to the Laplacian's progress callback; the pointer is valid during the callback only.
+ * The stages come in order, MESHSEQ_LAPLACIAN_STAGE_MEASURES (DEC weighting only) then
+ * MESHSEQ_LAPLACIAN_STAGE_MATRICES, each first reported with `done` = 0, `done` never decreasing
+ * within a stage and ending at `total`.
+ */
+typedef struct meshseq_laplacian_progress {
+    /**
+     * The stage running: a MESHSEQ_LAPLACIAN_STAGE_* value.
+     */
+    uint32_t stage;
+    /**
+     * Units of the stage done (frame intervals for MESHSEQ_LAPLACIAN_STAGE_MEASURES).
+     */
+    size_t done;
+    /**
+     * Units of the stage in all.
+     */
+    size_t total;
+} meshseq_laplacian_progress;
+
+/**
+ * Laplacian progress callback: return 0 to go on, any other value to cancel (the call then
+ * returns MESHSEQ_ERR_CANCELLED and builds nothing). Called sequentially while
+ * meshseq_laplacian_new_with_progress() runs, on the calling thread or one of the library's
+ * worker threads (the integrals advance in chunks of as many frame intervals as the library has
+ * threads); it must not unwind (no C++ throw). It may make const calls on the sequence; freeing
+ * the sequence from it is refused (the sequence stays valid).
+ */
+typedef int32_t (*meshseq_laplacian_progress_fn)(void *user_data,
+                                                 const struct meshseq_laplacian_progress *progress);
 
 /**
  * A read-only view of a sparse matrix owned by a handle: CSR (row `i` holds
@@ -1388,7 +1478,7 @@ meshseq_status meshseq_system_default(struct meshseq_system *system);
 /**
  * Factorises A = alpha M - W + diag(d) of a Laplacian (restricted to the free
  * unknowns when `system->free` is set): ordering, symbolic analysis and
- * numeric factorisation.
+ * numeric factorisation. The same as meshseq_factor_new_with_progress() without a callback.
  *
  * @param laplacian The Laplacian (borrowed for the call, not changed; the factor keeps what it
  *                  needs, so the Laplacian may be freed first). Must not be NULL.
@@ -1408,6 +1498,32 @@ meshseq_status meshseq_factor_new(const struct meshseq_laplacian *laplacian,
                                   const struct meshseq_system *system,
                                   const struct meshseq_factor_options *opts,
                                   struct meshseq_factor **out);
+
+/**
+ * Factorises A = alpha M - W + diag(d) as meshseq_factor_new() does, reporting progress and
+ * honouring cancel. The factor is bit-identical to meshseq_factor_new()'s, with or without a
+ * callback and for any thread count.
+ *
+ * @param laplacian The Laplacian (borrowed for the call, not changed; the factor keeps what it
+ *                  needs, so the Laplacian may be freed afterwards, not from the callback). Must
+ *                  not be NULL.
+ * @param system    The system (required; read during the call only); its arrays are borrowed for
+ *                  the call only (the caller may free them on return, not from the callback).
+ * @param opts      Options (read during the call only), or NULL for the defaults.
+ * @param progress  Called at the start of each stage and as it advances, or NULL; see
+ *                  meshseq_factor_progress and meshseq_factor_progress_fn.
+ * @param user_data Passed to `progress` as is; never dereferenced by the library. May be NULL.
+ * @param out       Out: the new factor, owned by the caller (release with meshseq_factor_free()).
+ *                  Must not be NULL; written only on success (not on cancel).
+ * @return The statuses of meshseq_factor_new(), and MESHSEQ_ERR_CANCELLED (the callback asked;
+ *         the message names the stage).
+ */
+meshseq_status meshseq_factor_new_with_progress(const struct meshseq_laplacian *laplacian,
+                                                const struct meshseq_system *system,
+                                                const struct meshseq_factor_options *opts,
+                                                meshseq_factor_progress_fn progress,
+                                                void *user_data,
+                                                struct meshseq_factor **out);
 
 /**
  * A new factorisation of the same pattern with another alpha and d: the
@@ -1516,6 +1632,7 @@ meshseq_status meshseq_laplacian_options_default(struct meshseq_laplacian_option
 /**
  * Builds the 3D+t operator of a sequence: temporal lengths, dual measures,
  * the stiffness W, mass M, L and Delta_u (frame-major, #V*K unknowns).
+ * The same as meshseq_laplacian_new_with_progress() without a callback.
  *
  * @param sequence The sequence (borrowed for the call, not changed; the Laplacian keeps what it
  *                 needs, so the sequence may be freed first). Must not be NULL.
@@ -1533,6 +1650,30 @@ meshseq_status meshseq_laplacian_options_default(struct meshseq_laplacian_option
 meshseq_status meshseq_laplacian_new(const struct meshseq_sequence *sequence,
                                      const struct meshseq_laplacian_options *opts,
                                      struct meshseq_laplacian **out);
+
+/**
+ * Builds the 3D+t operator of a sequence as meshseq_laplacian_new() does, reporting progress
+ * and honouring cancel. The operator is bit-identical to meshseq_laplacian_new()'s, with or
+ * without a callback and for any thread count.
+ *
+ * @param sequence  The sequence (borrowed for the call, not changed; the Laplacian keeps what it
+ *                  needs, so the sequence may be freed afterwards, not from the callback). Must not
+ *                  be NULL.
+ * @param opts      Options (read during the call only), or NULL for the defaults.
+ * @param progress  Called at the start of each stage and as it advances, or NULL; see
+ *                  meshseq_laplacian_progress and meshseq_laplacian_progress_fn.
+ * @param user_data Passed to `progress` as is; never dereferenced by the library. May be NULL.
+ * @param out       Out: the new Laplacian, owned by the caller (release with
+ *                  meshseq_laplacian_free()). Must not be NULL; written only on success (not on
+ *                  cancel).
+ * @return The statuses of meshseq_laplacian_new(), and MESHSEQ_ERR_CANCELLED (the callback asked;
+ *         the message names the stage).
+ */
+meshseq_status meshseq_laplacian_new_with_progress(const struct meshseq_sequence *sequence,
+                                                   const struct meshseq_laplacian_options *opts,
+                                                   meshseq_laplacian_progress_fn progress,
+                                                   void *user_data,
+                                                   struct meshseq_laplacian **out);
 
 /**
  * Releases a Laplacian. NULL is a no-op. Factorisations and sessions built

@@ -1,6 +1,7 @@
 //! `meshseq_factor`: a sparse Cholesky factorisation of an SPD system built
 //! from a Laplacian, A = alpha M - W + diag(d) (SPEC §5).
 
+use std::ffi::c_void;
 use std::sync::Arc;
 
 use crate::boundary::{Handle, Opaque, call, call_on, null};
@@ -8,7 +9,8 @@ use crate::error::{Error, Result, checked_mul};
 use crate::laplacian::meshseq_laplacian;
 use crate::raw;
 use crate::status::meshseq_status;
-use meshseq::{Diagonal, Factor, FactorOptions, Ordering, SystemSpec};
+use crate::user_data::UserData;
+use meshseq::{Diagonal, Factor, FactorOptions, FactorProgress, FactorStage, Ordering, SystemSpec};
 
 /// METIS nested dissection of the system's graph (default).
 pub const MESHSEQ_ORDERING_METIS: u32 = 0;
@@ -217,9 +219,43 @@ fn diagonal_of<'a>(s: &meshseq_system, n_total: usize) -> Result<Diagonal<'a>> {
     }
 }
 
+/// The fill-reducing ordering and the symbolic analysis: `total` = 2, `done` = 0 before the
+/// ordering, 1 after it, 2 after the symbolic analysis.
+pub const MESHSEQ_FACTOR_STAGE_ANALYSIS: u32 = 0;
+/// The numeric factorisation. The library's own parallel supernodal factorisation (options
+/// `parallel` = 1 and `supernodal` = 1) counts supernodes, reported after the independent subtrees
+/// of the elimination tree and after every level above them; the sequential and the simplicial
+/// factorisations are one call: `total` = 1, `done` = 0 before and 1 after it. The last report
+/// (`done` = `total`) comes once the factor is complete and its pivots checked.
+pub const MESHSEQ_FACTOR_STAGE_NUMERIC: u32 = 1;
+
+/// Passed to the factorisation's progress callback; the pointer is valid during the callback
+/// only. The stages come in order, MESHSEQ_FACTOR_STAGE_ANALYSIS then
+/// MESHSEQ_FACTOR_STAGE_NUMERIC, each first reported with `done` = 0, `done` never decreasing
+/// within a stage and ending at `total`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct meshseq_factor_progress {
+    /// The stage running: a MESHSEQ_FACTOR_STAGE_* value.
+    pub stage: u32,
+    /// Units of the stage done (see MESHSEQ_FACTOR_STAGE_ANALYSIS, MESHSEQ_FACTOR_STAGE_NUMERIC).
+    pub done: usize,
+    /// Units of the stage in all.
+    pub total: usize,
+}
+
+/// Factorisation progress callback: return 0 to go on, any other value to cancel (the call then
+/// returns MESHSEQ_ERR_CANCELLED and builds nothing). Called sequentially while
+/// meshseq_factor_new_with_progress() runs, on the calling thread or one of the library's worker
+/// threads; it must not unwind (no C++ throw). It may make const calls on the Laplacian; freeing
+/// the Laplacian from it is refused (the Laplacian stays valid).
+pub type meshseq_factor_progress_fn = Option<
+    unsafe extern "C" fn(user_data: *mut c_void, progress: *const meshseq_factor_progress) -> i32,
+>;
+
 /// Factorises A = alpha M - W + diag(d) of a Laplacian (restricted to the free
 /// unknowns when `system->free` is set): ordering, symbolic analysis and
-/// numeric factorisation.
+/// numeric factorisation. The same as meshseq_factor_new_with_progress() without a callback.
 ///
 /// @param laplacian The Laplacian (borrowed for the call, not changed; the factor keeps what it
 ///                  needs, so the Laplacian may be freed first). Must not be NULL.
@@ -241,7 +277,64 @@ pub extern "C" fn meshseq_factor_new(
     opts: *const meshseq_factor_options,
     out: *mut *mut meshseq_factor,
 ) -> meshseq_status {
-    call_on("meshseq_factor_new", laplacian, |state| {
+    new_factor(
+        "meshseq_factor_new",
+        laplacian,
+        system,
+        opts,
+        None,
+        std::ptr::null_mut(),
+        out,
+    )
+}
+
+/// Factorises A = alpha M - W + diag(d) as meshseq_factor_new() does, reporting progress and
+/// honouring cancel. The factor is bit-identical to meshseq_factor_new()'s, with or without a
+/// callback and for any thread count.
+///
+/// @param laplacian The Laplacian (borrowed for the call, not changed; the factor keeps what it
+///                  needs, so the Laplacian may be freed afterwards, not from the callback). Must
+///                  not be NULL.
+/// @param system    The system (required; read during the call only); its arrays are borrowed for
+///                  the call only (the caller may free them on return, not from the callback).
+/// @param opts      Options (read during the call only), or NULL for the defaults.
+/// @param progress  Called at the start of each stage and as it advances, or NULL; see
+///                  meshseq_factor_progress and meshseq_factor_progress_fn.
+/// @param user_data Passed to `progress` as is; never dereferenced by the library. May be NULL.
+/// @param out       Out: the new factor, owned by the caller (release with meshseq_factor_free()).
+///                  Must not be NULL; written only on success (not on cancel).
+/// @return The statuses of meshseq_factor_new(), and MESHSEQ_ERR_CANCELLED (the callback asked;
+///         the message names the stage).
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_factor_new_with_progress(
+    laplacian: *const meshseq_laplacian,
+    system: *const meshseq_system,
+    opts: *const meshseq_factor_options,
+    progress: meshseq_factor_progress_fn,
+    user_data: *mut c_void,
+    out: *mut *mut meshseq_factor,
+) -> meshseq_status {
+    new_factor(
+        "meshseq_factor_new_with_progress",
+        laplacian,
+        system,
+        opts,
+        progress,
+        user_data,
+        out,
+    )
+}
+
+fn new_factor(
+    entry: &'static str,
+    laplacian: *const meshseq_laplacian,
+    system: *const meshseq_system,
+    opts: *const meshseq_factor_options,
+    progress: meshseq_factor_progress_fn,
+    user_data: *mut c_void,
+    out: *mut *mut meshseq_factor,
+) -> meshseq_status {
+    call_on(entry, laplacian, |state| {
         if out.is_null() {
             return Err(null("out"));
         }
@@ -264,7 +357,26 @@ pub extern "C" fn meshseq_factor_new(
             free,
             n_vertices: Some(lap.sequence().n_vertices()),
         };
-        let factor = crate::threads::install(|| Factor::new(&spec, &options))?;
+        let user = UserData(user_data);
+        let factor = crate::threads::install(move || match progress {
+            None => Factor::new(&spec, &options),
+            Some(f) => {
+                let mut forward = |p: FactorProgress| -> bool {
+                    let c = meshseq_factor_progress {
+                        stage: match p.stage {
+                            FactorStage::Analysis => MESHSEQ_FACTOR_STAGE_ANALYSIS,
+                            FactorStage::Numeric => MESHSEQ_FACTOR_STAGE_NUMERIC,
+                        },
+                        done: p.done,
+                        total: p.total,
+                    };
+                    // SAFETY: the caller's callback, called with its own user_data and
+                    // a pointer to a live struct, as documented.
+                    unsafe { f(user.get(), &c) == 0 }
+                };
+                Factor::new_with_progress(&spec, &options, &mut forward)
+            }
+        })?;
         raw::write(out, boxed(factor), "out")
     })
 }

@@ -1,5 +1,7 @@
 //! `meshseq_laplacian`: the 3D+t operator built from a sequence (SPEC §2–4).
 
+use std::ffi::c_void;
+use std::ptr::null_mut;
 use std::sync::{Arc, OnceLock};
 
 use crate::boundary::{Handle, Opaque, call, call_on, null};
@@ -7,12 +9,13 @@ use crate::error::{Error, Result};
 use crate::raw;
 use crate::sequence::{MESHSEQ_DEGENERATE_FAIL, MESHSEQ_DEGENERATE_SKIP, meshseq_sequence};
 use crate::status::*;
+use crate::user_data::UserData;
 use meshseq::CsrMatrix;
 use meshseq::DegeneratePolicy;
 use meshseq::Quadrature;
 use meshseq::SpatialDual;
 use meshseq::{DEFAULT_GAUSSIAN_RADIUS, DEFAULT_GAUSSIAN_SIGMA, Weighting};
-use meshseq::{Laplacian, LaplacianOptions};
+use meshseq::{Laplacian, LaplacianOptions, LaplacianProgress, LaplacianStage};
 
 /// Spatial weights from the circumcentric dual: cot/2 integrated over time (default).
 pub const MESHSEQ_SPATIAL_DUAL_COTANGENT: u32 = 0;
@@ -271,8 +274,44 @@ pub extern "C" fn meshseq_laplacian_options_default(
     })
 }
 
+/// The dual measures' time integrals (DEC weighting only): `done` of `total` = K-1 frame
+/// intervals integrated. Most of the work of meshseq_laplacian_new().
+pub const MESHSEQ_LAPLACIAN_STAGE_MEASURES: u32 = 0;
+/// The pattern and the values of W, L and Delta_u: `total` = 1, reported with `done` = 0 before
+/// and `done` = 1 once the operator is complete.
+pub const MESHSEQ_LAPLACIAN_STAGE_MATRICES: u32 = 1;
+
+/// Passed to the Laplacian's progress callback; the pointer is valid during the callback only.
+/// The stages come in order, MESHSEQ_LAPLACIAN_STAGE_MEASURES (DEC weighting only) then
+/// MESHSEQ_LAPLACIAN_STAGE_MATRICES, each first reported with `done` = 0, `done` never decreasing
+/// within a stage and ending at `total`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct meshseq_laplacian_progress {
+    /// The stage running: a MESHSEQ_LAPLACIAN_STAGE_* value.
+    pub stage: u32,
+    /// Units of the stage done (frame intervals for MESHSEQ_LAPLACIAN_STAGE_MEASURES).
+    pub done: usize,
+    /// Units of the stage in all.
+    pub total: usize,
+}
+
+/// Laplacian progress callback: return 0 to go on, any other value to cancel (the call then
+/// returns MESHSEQ_ERR_CANCELLED and builds nothing). Called sequentially while
+/// meshseq_laplacian_new_with_progress() runs, on the calling thread or one of the library's
+/// worker threads (the integrals advance in chunks of as many frame intervals as the library has
+/// threads); it must not unwind (no C++ throw). It may make const calls on the sequence; freeing
+/// the sequence from it is refused (the sequence stays valid).
+pub type meshseq_laplacian_progress_fn = Option<
+    unsafe extern "C" fn(
+        user_data: *mut c_void,
+        progress: *const meshseq_laplacian_progress,
+    ) -> i32,
+>;
+
 /// Builds the 3D+t operator of a sequence: temporal lengths, dual measures,
 /// the stiffness W, mass M, L and Delta_u (frame-major, #V*K unknowns).
+/// The same as meshseq_laplacian_new_with_progress() without a callback.
 ///
 /// @param sequence The sequence (borrowed for the call, not changed; the Laplacian keeps what it
 ///                 needs, so the sequence may be freed first). Must not be NULL.
@@ -292,14 +331,85 @@ pub extern "C" fn meshseq_laplacian_new(
     opts: *const meshseq_laplacian_options,
     out: *mut *mut meshseq_laplacian,
 ) -> meshseq_status {
-    call_on("meshseq_laplacian_new", sequence, |seq| {
+    new_laplacian(
+        "meshseq_laplacian_new",
+        sequence,
+        opts,
+        None,
+        null_mut(),
+        out,
+    )
+}
+
+/// Builds the 3D+t operator of a sequence as meshseq_laplacian_new() does, reporting progress
+/// and honouring cancel. The operator is bit-identical to meshseq_laplacian_new()'s, with or
+/// without a callback and for any thread count.
+///
+/// @param sequence  The sequence (borrowed for the call, not changed; the Laplacian keeps what it
+///                  needs, so the sequence may be freed afterwards, not from the callback). Must not
+///                  be NULL.
+/// @param opts      Options (read during the call only), or NULL for the defaults.
+/// @param progress  Called at the start of each stage and as it advances, or NULL; see
+///                  meshseq_laplacian_progress and meshseq_laplacian_progress_fn.
+/// @param user_data Passed to `progress` as is; never dereferenced by the library. May be NULL.
+/// @param out       Out: the new Laplacian, owned by the caller (release with
+///                  meshseq_laplacian_free()). Must not be NULL; written only on success (not on
+///                  cancel).
+/// @return The statuses of meshseq_laplacian_new(), and MESHSEQ_ERR_CANCELLED (the callback asked;
+///         the message names the stage).
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_laplacian_new_with_progress(
+    sequence: *const meshseq_sequence,
+    opts: *const meshseq_laplacian_options,
+    progress: meshseq_laplacian_progress_fn,
+    user_data: *mut c_void,
+    out: *mut *mut meshseq_laplacian,
+) -> meshseq_status {
+    new_laplacian(
+        "meshseq_laplacian_new_with_progress",
+        sequence,
+        opts,
+        progress,
+        user_data,
+        out,
+    )
+}
+
+fn new_laplacian(
+    entry: &'static str,
+    sequence: *const meshseq_sequence,
+    opts: *const meshseq_laplacian_options,
+    progress: meshseq_laplacian_progress_fn,
+    user_data: *mut c_void,
+    out: *mut *mut meshseq_laplacian,
+) -> meshseq_status {
+    call_on(entry, sequence, |seq| {
         if out.is_null() {
             return Err(null("out"));
         }
         let options =
             raw::options(opts, meshseq_laplacian_options::default(), "opts")?.to_rust()?;
         let seq = seq.clone();
-        let laplacian = crate::threads::install(move || Laplacian::new(seq, &options))?;
+        let user = UserData(user_data);
+        let laplacian = crate::threads::install(move || match progress {
+            None => Laplacian::new(seq, &options),
+            Some(f) => {
+                let mut forward = |p: LaplacianProgress| -> bool {
+                    let c = meshseq_laplacian_progress {
+                        stage: match p.stage {
+                            LaplacianStage::Measures => MESHSEQ_LAPLACIAN_STAGE_MEASURES,
+                            LaplacianStage::Matrices => MESHSEQ_LAPLACIAN_STAGE_MATRICES,
+                        },
+                        done: p.done,
+                        total: p.total,
+                    };
+                    // SAFETY: the caller's callback, called with its own user_data and
+                    // a pointer to a live struct, as documented.
+                    unsafe { f(user.get(), &c) == 0 }
+                };
+                Laplacian::new_with_progress(seq, &options, &mut forward)
+            }
+        })?;
         let state = LaplacianState {
             laplacian: Arc::new(laplacian),
             unsymmetric_csc: OnceLock::new(),

@@ -28,6 +28,7 @@ pub mod smoothing;
 pub mod spectrum;
 pub mod status;
 mod threads;
+mod user_data;
 mod versioned;
 
 #[cfg(test)]

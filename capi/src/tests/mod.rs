@@ -11,6 +11,7 @@ mod hostile;
 mod messages;
 mod oom;
 mod operator;
+mod progress;
 mod smoothing;
 mod spectrum;
 mod struct_size;
