@@ -252,6 +252,17 @@ public:
         h_ = Owner(out);
     }
 
+    /// Builds it reporting progress (meshseq_laplacian_new_with_progress); a cancel throws
+    /// meshseq::Error with MESHSEQ_ERR_CANCELLED.
+    Laplacian(const Sequence &sequence, const meshseq_laplacian_options &options,
+              meshseq_laplacian_progress_fn progress, void *user_data = nullptr) {
+        detail::ensure_version();
+        meshseq_laplacian *out = nullptr;
+        check(meshseq_laplacian_new_with_progress(sequence.get(), &options, progress, user_data,
+                                                  &out));
+        h_ = Owner(out);
+    }
+
     /// V.
     std::size_t vertices() const { return dims()[0]; }
     /// K.
@@ -381,6 +392,18 @@ public:
         detail::ensure_version();
         meshseq_factor *out = nullptr;
         check(meshseq_factor_new(laplacian.get(), &system, options, &out));
+        h_ = Owner(out);
+    }
+
+    /// Factorises reporting progress (meshseq_factor_new_with_progress); a cancel throws
+    /// meshseq::Error with MESHSEQ_ERR_CANCELLED.
+    Factor(const Laplacian &laplacian, const meshseq_system &system,
+           const meshseq_factor_options *options, meshseq_factor_progress_fn progress,
+           void *user_data = nullptr) {
+        detail::ensure_version();
+        meshseq_factor *out = nullptr;
+        check(meshseq_factor_new_with_progress(laplacian.get(), &system, options, progress,
+                                               user_data, &out));
         h_ = Owner(out);
     }
 
