@@ -179,7 +179,7 @@
 #define MESHSEQ_LAPLACIAN_STAGE_MEASURES 0
 
 /**
- * The pattern and the values of W, L and Delta_u: `total` = 1, reported with `done` = 0 before
+ * The values of W, L and Delta_u from the weights: `total` = 1, reported with `done` = 0 before
  * and `done` = 1 once the operator is complete.
  */
 #define MESHSEQ_LAPLACIAN_STAGE_MATRICES 1

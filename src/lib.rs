@@ -18,7 +18,9 @@
 //!   `Delta_u`, all `VK x VK` ([`LaplacianOptions`]).
 //! * [`Factor`]: sparse Cholesky of `alpha M - W + diag(d)`, optionally on a
 //!   subset of the unknowns, solving many right-hand sides at once
-//!   ([`SystemSpec`], [`FactorOptions`]).
+//!   ([`SystemSpec`], [`FactorOptions`]). [`Laplacian::new_with_progress`]
+//!   and [`Factor::new_with_progress`] report their stages and can be
+//!   cancelled ([`LaplacianProgress`], [`FactorProgress`]).
 //! * [`ArapSession`]: space-time ARAP editing — region of interest, frame
 //!   window, [`KeyFrame`]s, [`deform`](ArapSession::deform), `reset`
 //!   ([`ArapOptions`]); [`FrameEditor`] edits one frame statically.

@@ -277,7 +277,7 @@ pub extern "C" fn meshseq_laplacian_options_default(
 /// The dual measures' time integrals (DEC weighting only): `done` of `total` = K-1 frame
 /// intervals integrated. Most of the work of meshseq_laplacian_new().
 pub const MESHSEQ_LAPLACIAN_STAGE_MEASURES: u32 = 0;
-/// The pattern and the values of W, L and Delta_u: `total` = 1, reported with `done` = 0 before
+/// The values of W, L and Delta_u from the weights: `total` = 1, reported with `done` = 0 before
 /// and `done` = 1 once the operator is complete.
 pub const MESHSEQ_LAPLACIAN_STAGE_MATRICES: u32 = 1;
 

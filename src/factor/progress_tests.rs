@@ -123,7 +123,7 @@ fn cancelling_at_any_report_cancels_naming_the_stage() {
     let spec = spec(&lap);
     for parallel in [false, true] {
         let (_, all) = with_reports(&spec, &options(parallel), 2);
-        for stop_at in 0..all.len() {
+        for (stop_at, report) in all.iter().enumerate() {
             let mut calls = 0;
             let err = pool(2)
                 .install(|| {
@@ -135,7 +135,7 @@ fn cancelling_at_any_report_cancels_naming_the_stage() {
                 .unwrap_err();
             assert_eq!(err.kind(), ErrorKind::Cancelled, "{err}");
             assert_eq!(calls, stop_at + 1, "no report after the cancel");
-            let name = match all[stop_at].stage {
+            let name = match report.stage {
                 FactorStage::Analysis => "analysis stage",
                 FactorStage::Numeric => "numeric stage",
             };

@@ -121,8 +121,8 @@ pub enum LaplacianStage {
     /// intervals (`K-1` in all): most of the work. Only under
     /// [`Weighting::Dec`]; the uniform weightings measure nothing.
     Measures,
-    /// The pattern and the values of `W`, `L` and `Delta_u` from the
-    /// weights: `total = 1`, reported before (`done = 0`) and after
+    /// The values of `W`, `L` and `Delta_u` from the weights (the pattern
+    /// is built before the first report): `total = 1`, reported before (`done = 0`) and after
     /// (`done = 1`, the operator complete).
     Matrices,
 }
@@ -211,7 +211,7 @@ impl Laplacian {
     /// calling thread, sequentially, first with `done = 0` of each stage
     /// before its work, then as it advances — under [`Weighting::Dec`]
     /// [`LaplacianStage::Measures`] after every chunk of frame intervals (as
-    /// many intervals as the rayon pool has threads, so every interval on
+    /// many intervals as the rayon pool has threads: after every interval on
     /// one thread), up to `done = total = K-1`; then
     /// [`LaplacianStage::Matrices`] with `done = 0` and, the operator
     /// complete, `done = 1`. Returning `false` from any call cancels with
@@ -237,7 +237,8 @@ impl Laplacian {
         opts.validate()?;
         let template = RowTemplate::new(seq.connectivity());
         let band = TemporalBand::new(seq.n_frames(), seq.n_vertices(), opts.weighting.radius())?;
-        Self::assemble(seq, opts, template, band, None, progress)
+        let pattern = space_time_pattern_from(&template, &band)?;
+        Self::assemble(seq, opts, template, band, pattern, progress)
     }
 
     /// The operator of the same sequence with other options, reusing this
@@ -248,7 +249,11 @@ impl Laplacian {
         let opts = &opts.resolved(seq)?;
         opts.validate()?;
         let band = TemporalBand::new(seq.n_frames(), seq.n_vertices(), opts.weighting.radius())?;
-        let pattern = (band == self.band).then(|| self.pattern().clone());
+        let pattern = if band == self.band {
+            self.pattern().clone()
+        } else {
+            space_time_pattern_from(&self.template, &band)?
+        };
         Self::assemble(
             seq.clone(),
             opts,
@@ -259,14 +264,14 @@ impl Laplacian {
         )
     }
 
-    /// The operator on `pattern` (computed from `template` and `band` when
-    /// `None`), reporting to `progress` (see [`Laplacian::new_with_progress`]).
+    /// The operator on `pattern`, reporting to `progress` (see
+    /// [`Laplacian::new_with_progress`]).
     fn assemble(
         seq: Arc<MeshSequence>,
         opts: &LaplacianOptions,
         template: RowTemplate,
         band: TemporalBand,
-        pattern: Option<Arc<SparsityPattern>>,
+        pattern: Arc<SparsityPattern>,
         mut progress: LaplacianCallback,
     ) -> Result<Laplacian> {
         let weights = match opts.weighting {
@@ -295,10 +300,6 @@ impl Laplacian {
             )?),
         };
         report(&mut progress, LaplacianStage::Matrices, 0, 1)?;
-        let pattern = match pattern {
-            Some(p) => p,
-            None => space_time_pattern_from(&template, &band)?,
-        };
         let stiffness = stiffness_values(&seq, &template, &band, &pattern, &weights)?;
         // Scale factors 1/sqrt(m) and 1/m (0 for a vertex without mass).
         let inverse = |x: f64| if x == 0.0 { 0.0 } else { 1.0 / x };

@@ -109,7 +109,7 @@ fn cancelling_at_any_report_builds_nothing_and_names_the_stage() {
     let opts = LaplacianOptions::default();
     let (_, all) = with_reports(&seq, &opts, 1);
     assert_eq!(all.len(), 5 + 2);
-    for stop_at in 0..all.len() {
+    for (stop_at, report) in all.iter().enumerate() {
         let mut calls = 0;
         let err = pool(1)
             .install(|| {
@@ -121,7 +121,7 @@ fn cancelling_at_any_report_builds_nothing_and_names_the_stage() {
             .unwrap_err();
         assert_eq!(err.kind(), ErrorKind::Cancelled, "{err}");
         assert_eq!(calls, stop_at + 1, "no report after the cancel");
-        let name = match all[stop_at].stage {
+        let name = match report.stage {
             LaplacianStage::Measures => "measures stage",
             LaplacianStage::Matrices => "matrices stage",
         };
