@@ -78,6 +78,10 @@ class ArapOptions(ctypes.Structure):
         ("weighting", c_uint32),
         ("gaussian_sigma", c_double),
         ("gaussian_radius", c_uint32),
+        ("objective_tolerance", c_double),
+        ("warm_start", c_uint32),
+        ("beta_relative", c_double),
+        ("anderson_history", c_uint32),
     ]
 
 

@@ -52,15 +52,19 @@ class ArapSession(Handle):
 
     ``ArapSession(sequence, beta=1.0, kappa=0.0, tolerance=0.0,
     max_iterations=50, anchor_roi_boundary=True, anchor_window_ends=True,
-    time="free", weighting="dec", gaussian_sigma=1.0, gaussian_radius=2)``
+    time="free", weighting="dec", gaussian_sigma=1.0, gaussian_radius=2,
+    objective_tolerance=0.0, warm_start=True, beta_relative=0.0, anderson=5)``
     (``kappa`` 0: automatic; ``tolerance`` 0: 1e-3 of the bounding-box
-    diagonal). Region of interest: all vertices; window: all frames; no key
+    diagonal; ``objective_tolerance`` 0: the library's default 1e-5, negative:
+    that rule off; ``beta_relative`` r > 0: beta = r (mean edge / mean frame
+    interval)^2; ``anderson``: history of the Anderson acceleration, 0 off). Region of interest: all vertices; window: all frames; no key
     frames. One thread at a time.
     """
 
     def __init__(self, sequence, beta=1.0, kappa=0.0, tolerance=0.0, max_iterations=50,
                  anchor_roi_boundary=True, anchor_window_ends=True, time="free",
-                 weighting="dec", gaussian_sigma=1.0, gaussian_radius=2):
+                 weighting="dec", gaussian_sigma=1.0, gaussian_radius=2,
+                 objective_tolerance=0.0, warm_start=True, beta_relative=0.0, anderson=5):
         lib = L.lib()
         opts = L.defaults(L.ArapOptions, lib.meshseq_arap_options_default)
         opts.beta = float(beta)
@@ -77,6 +81,12 @@ class ArapSession(Handle):
                              f"uniform-gaussian-time, got {e.args[0]!r}") from None
         opts.gaussian_sigma = float(gaussian_sigma)
         opts.gaussian_radius = int(gaussian_radius)
+        opts.objective_tolerance = float(objective_tolerance)
+        opts.warm_start = 1 if warm_start else 0
+        opts.beta_relative = float(beta_relative)
+        if int(anderson) < 0:
+            raise ValueError(f"anderson must be >= 0, got {anderson}")
+        opts.anderson_history = int(anderson)
         out = out_handle()
         L.check(lib.meshseq_arap_new(sequence._handle(), ctypes.byref(opts), ctypes.byref(out)))
         self._own(out, lib.meshseq_arap_free)

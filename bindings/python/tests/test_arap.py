@@ -90,3 +90,25 @@ def test_progress_exceptions_cancel_and_are_reraised(meshseq, cow):
         stats = session.deform()
         assert stats.iterations <= 5
         assert not np.array_equal(session.positions, cow.positions)
+
+
+def test_anderson_option_reaches_the_plain_result(meshseq, cow):
+    top, bottom, shift = _cow_edit(cow)
+    rest = cow.positions[KEY]
+    tight = dict(tolerance=1e-7, objective_tolerance=-1.0, max_iterations=2000)
+    results = {}
+    for anderson in (0, 5):
+        with meshseq.ArapSession(cow, anderson=anderson, **tight) as session:
+            session.set_window(*WINDOW)
+            vertices = np.concatenate([top, bottom])
+            targets = np.vstack([rest[top] + [shift, 0, 0], rest[bottom]])
+            session.add_key_frame_handles(KEY, vertices, targets)
+            stats = session.deform()
+            assert stats.converged
+            results[anderson] = (stats.iterations, session.positions)
+    assert results[5][0] < results[0][0]
+    np.testing.assert_allclose(results[5][1], results[0][1], atol=1e-5)
+    with pytest.raises(meshseq.InvalidArgumentError, match="anderson"):
+        meshseq.ArapSession(cow, anderson=1000)
+    with pytest.raises(ValueError, match="anderson"):
+        meshseq.ArapSession(cow, anderson=-1)
