@@ -40,6 +40,75 @@ pub enum Command {
     /// Low-pass an OBJ sequence's positions with the space-time harmonics:
     /// keep the components on the eigenpairs below a cut-off.
     Filter(FilterArgs),
+    /// The smoothing quality benchmark: clean sequences plus noise, smoothed by
+    /// space-time smoothing and by per-frame fairing, a temporal Gaussian and
+    /// both, each at its best grid point; RMS error to the clean sequence.
+    SmoothingQuality(SmoothingQualityArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct SmoothingQualityArgs {
+    /// Folder holding the sequence folders named by --cases.
+    #[arg(long, value_name = "DIR")]
+    pub data: PathBuf,
+    /// Sequences, each NAME or NAME:FRAMES (the first FRAMES frames of
+    /// DATA/NAME); "bar" is the procedural bending bar (24 frames).
+    #[arg(
+        long,
+        value_name = "CASE,...",
+        value_delimiter = ',',
+        default_value = "bar,elastic-cow,samba:10,horse-gallop:10"
+    )]
+    pub cases: Vec<String>,
+    /// Corruptions, each MODEL:LEVEL (iid, normals or rigid; level in mean edge lengths).
+    #[arg(
+        long,
+        value_name = "MODEL:LEVEL,...",
+        value_delimiter = ',',
+        default_value = "iid:0.1,iid:0.3,normals:0.3,rigid:0.3"
+    )]
+    pub noise: Vec<String>,
+    /// Space-time strengths.
+    #[arg(
+        long,
+        value_name = "S,...",
+        value_delimiter = ',',
+        default_value = "0.02,0.05,0.1"
+    )]
+    pub strengths: Vec<f64>,
+    /// Space-time relative betas (beta = B (l / dt)^2).
+    #[arg(
+        long,
+        value_name = "B,...",
+        value_delimiter = ',',
+        default_value = "0.1,1"
+    )]
+    pub betas: Vec<f64>,
+    /// Steps 1..=N of both implicit methods.
+    #[arg(long, value_name = "N", default_value_t = 4)]
+    pub steps: usize,
+    /// Per-frame fairing strengths.
+    #[arg(
+        long,
+        value_name = "S,...",
+        value_delimiter = ',',
+        default_value = "0.01,0.02,0.05,0.1,0.2,0.35,0.5,1"
+    )]
+    pub fairing_strengths: Vec<f64>,
+    /// Temporal Gaussian sigmas, in frames.
+    #[arg(
+        long,
+        value_name = "SIGMA,...",
+        value_delimiter = ',',
+        default_value = "0.3,0.4,0.5,0.75,1,1.5,2,3,4"
+    )]
+    pub sigmas: Vec<f64>,
+    /// Noise seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Write every result (all grid points, all step times) to this JSON file.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
 }
 
 #[derive(Debug, clap::Args)]

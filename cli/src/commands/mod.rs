@@ -7,6 +7,7 @@ mod filter;
 mod info;
 mod laplacian;
 mod smooth;
+mod smoothing_quality;
 mod spectrum;
 
 use crate::cli::{Cli, Command};
@@ -23,6 +24,7 @@ pub fn run(cli: Cli) -> CliResult<()> {
         Command::CompareWeights(args) => compare_weights::run(&args),
         Command::Spectrum(args) => spectrum::run(&args),
         Command::Filter(args) => filter::run(&args),
+        Command::SmoothingQuality(args) => smoothing_quality::run(&args),
     }
 }
 
