@@ -18,7 +18,9 @@
 //!   `Delta_u`, all `VK x VK` ([`LaplacianOptions`]).
 //! * [`Factor`]: sparse Cholesky of `alpha M - W + diag(d)`, optionally on a
 //!   subset of the unknowns, solving many right-hand sides at once
-//!   ([`SystemSpec`], [`FactorOptions`]).
+//!   ([`SystemSpec`], [`FactorOptions`]). [`Laplacian::new_with_progress`]
+//!   and [`Factor::new_with_progress`] report their stages and can be
+//!   cancelled ([`LaplacianProgress`], [`FactorProgress`]).
 //! * [`ArapSession`]: space-time ARAP editing — region of interest, frame
 //!   window, [`KeyFrame`]s, [`deform`](ArapSession::deform), `reset`
 //!   ([`ArapOptions`]); [`FrameEditor`] edits one frame statically.
@@ -125,9 +127,13 @@ pub use arap::{
 pub use connectivity::{Connectivity, NO_TRIANGLE};
 pub use duals::{DualMeasures, QuadratureStats, SpatialDual};
 pub use error::{Error, ErrorKind, Result};
-pub use factor::{Diagonal, Factor, FactorOptions, Ordering, SystemSpec};
+pub use factor::{
+    Diagonal, Factor, FactorOptions, FactorProgress, FactorStage, Ordering, SystemSpec,
+};
 pub use noise::{Noise, NoiseModel, NoiseRng, vertex_normals};
-pub use operator::{Laplacian, LaplacianOptions, space_time_pattern};
+pub use operator::{
+    Laplacian, LaplacianOptions, LaplacianProgress, LaplacianStage, space_time_pattern,
+};
 pub use quadrature::Quadrature;
 pub use sequence::{Degeneracies, DegeneratePolicy, MeshSequence, SequenceOptions};
 pub use smoothing::{

@@ -7,7 +7,7 @@ import numpy as np
 
 from . import _library as L
 from ._handle import Handle, out_handle
-from .errors import CancelledError
+from ._progress import ProgressCallback
 
 _TIME = {"free": 0, "fixed": 1}
 _WEIGHTING = {"dec": 0, "uniform": 1, "uniform-gaussian-time": 2}
@@ -21,7 +21,7 @@ def _void(a):
 @dataclass(frozen=True)
 class Progress:
     """Passed to a progress callable after the initial guess (``iteration`` 0)
-    and after every iteration."""
+    and after every iteration, of each stage (see :meth:`ArapSession.deform`)."""
 
     iteration: int
     energy: float
@@ -52,15 +52,19 @@ class ArapSession(Handle):
 
     ``ArapSession(sequence, beta=1.0, kappa=0.0, tolerance=0.0,
     max_iterations=50, anchor_roi_boundary=True, anchor_window_ends=True,
-    time="free", weighting="dec", gaussian_sigma=1.0, gaussian_radius=2)``
+    time="free", weighting="dec", gaussian_sigma=1.0, gaussian_radius=2,
+    objective_tolerance=0.0, warm_start=True, beta_relative=0.0, anderson=5)``
     (``kappa`` 0: automatic; ``tolerance`` 0: 1e-3 of the bounding-box
-    diagonal). Region of interest: all vertices; window: all frames; no key
+    diagonal; ``objective_tolerance`` 0: the library's default 1e-5, negative:
+    that rule off; ``beta_relative`` r > 0: beta = r (mean edge / mean frame
+    interval)^2; ``anderson``: history of the Anderson acceleration, 0 off). Region of interest: all vertices; window: all frames; no key
     frames. One thread at a time.
     """
 
     def __init__(self, sequence, beta=1.0, kappa=0.0, tolerance=0.0, max_iterations=50,
                  anchor_roi_boundary=True, anchor_window_ends=True, time="free",
-                 weighting="dec", gaussian_sigma=1.0, gaussian_radius=2):
+                 weighting="dec", gaussian_sigma=1.0, gaussian_radius=2,
+                 objective_tolerance=0.0, warm_start=True, beta_relative=0.0, anderson=5):
         lib = L.lib()
         opts = L.defaults(L.ArapOptions, lib.meshseq_arap_options_default)
         opts.beta = float(beta)
@@ -77,6 +81,12 @@ class ArapSession(Handle):
                              f"uniform-gaussian-time, got {e.args[0]!r}") from None
         opts.gaussian_sigma = float(gaussian_sigma)
         opts.gaussian_radius = int(gaussian_radius)
+        opts.objective_tolerance = float(objective_tolerance)
+        opts.warm_start = 1 if warm_start else 0
+        opts.beta_relative = float(beta_relative)
+        if int(anderson) < 0:
+            raise ValueError(f"anderson must be >= 0, got {anderson}")
+        opts.anderson_history = int(anderson)
         out = out_handle()
         L.check(lib.meshseq_arap_new(sequence._handle(), ctypes.byref(opts), ctypes.byref(out)))
         self._own(out, lib.meshseq_arap_free)
@@ -133,7 +143,9 @@ class ArapSession(Handle):
         """Runs the edit and returns :class:`ArapStats`.
 
         ``progress``: a callable taking a :class:`Progress`, called after the
-        initial guess and after every iteration (from a library thread);
+        initial guess and after every iteration of every stage (from a library
+        thread): the static edits of handle key frames first, in frame order,
+        each counting from 0, then the space-time iteration;
         returning a true value cancels (:class:`meshseq.CancelledError`), and an
         exception it raises cancels the run and is re-raised here. On any
         failure the session keeps its previous result.
@@ -141,29 +153,12 @@ class ArapSession(Handle):
         lib = L.lib()
         stats = L.ArapStats()
         stats.struct_size = ctypes.sizeof(L.ArapStats)
-        raised = []
-        if progress is None:
-            callback = L.PROGRESS_FN()
-        else:
-            def trampoline(_user, p):
-                try:
-                    q = p.contents
-                    stop = progress(Progress(q.iteration, q.energy, q.objective, q.max_change))
-                    return 1 if stop else 0
-                except BaseException as e:  # re-raised after the call
-                    raised.append(e)
-                    return 1
-
-            callback = L.PROGRESS_FN(trampoline)
-        status = lib.meshseq_arap_deform(self._handle(), callback, None, ctypes.byref(stats))
-        if raised:
-            # The callback's exception, chained to the cancellation it caused.
-            try:
-                L.check(status)
-            except CancelledError as cancelled:
-                raise raised[0] from cancelled
-            raise raised[0]
-        L.check(status)
+        callback = ProgressCallback(
+            L.PROGRESS_FN, progress,
+            lambda q: Progress(q.iteration, q.energy, q.objective, q.max_change))
+        status = lib.meshseq_arap_deform(self._handle(), callback.c_callback, None,
+                                         ctypes.byref(stats))
+        callback.check(status)
         return ArapStats(
             iterations=stats.iterations,
             converged=bool(stats.converged),

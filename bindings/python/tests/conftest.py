@@ -75,3 +75,51 @@ def octahedron(k=3):
     )
     frames = np.stack([v * [1 + 0.1 * j, 1, 1] for j in range(k)])
     return f, frames
+
+
+def sphere(subdivisions=2, k=4):
+    """A closed genus-0 mesh: the octahedron subdivided ``subdivisions`` times
+    onto the unit sphere (V = 4^s * 4 + 2; 66 for s = 2), over ``k`` frames
+    stretching in x and moving in z. Returns ``(F x 3, K x V x 3)``."""
+    import numpy as np
+
+    f, x = octahedron(k=1)
+    v = [tuple(p) for p in x[0]]
+    tris = [tuple(t) for t in f.tolist()]
+    for _ in range(subdivisions):
+        mid = {}
+
+        def midpoint(a, b):
+            key = (min(a, b), max(a, b))
+            if key not in mid:
+                mid[key] = len(v)
+                v.append(tuple((np.array(v[a]) + np.array(v[b])) / 2))
+            return mid[key]
+
+        new = []
+        for a, b, c in tris:
+            ab, bc, ca = midpoint(a, b), midpoint(b, c), midpoint(c, a)
+            new += [(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca)]
+        tris = new
+    p = np.array(v)
+    p /= np.linalg.norm(p, axis=1, keepdims=True)
+    frames = np.stack([p * [1 + 0.1 * j, 1, 1] + [0, 0, 0.05 * j] for j in range(k)])
+    return np.array(tris, dtype=np.uint32), frames
+
+
+def grid(n=12, k=5):
+    """An open flat mesh: ``n x n`` vertices on the unit square (z = 0), two
+    triangles per cell, over ``k`` frames translating in x. Returns
+    ``(F x 3, K x V x 3, boundary vertex indices)``."""
+    import numpy as np
+
+    u, v = (a.ravel() for a in np.meshgrid(np.linspace(0, 1, n), np.linspace(0, 1, n),
+                                           indexing="ij"))
+    p = np.stack([u, v, np.zeros(n * n)], axis=1)
+    idx = np.arange(n * n).reshape(n, n)
+    a, b, c, d = (idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(),
+                  idx[:-1, 1:].ravel())
+    f = np.concatenate([np.stack([a, b, c], axis=1), np.stack([a, c, d], axis=1)])
+    frames = np.stack([p + [0.05 * j, 0, 0] for j in range(k)])
+    boundary = np.flatnonzero((u == 0) | (u == 1) | (v == 0) | (v == 1))
+    return f.astype(np.uint32), frames, boundary

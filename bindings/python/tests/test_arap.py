@@ -49,7 +49,13 @@ def test_an_edit_equals_the_cli_edit(meshseq, cli, cow_dir, cow, tmp_path):
     assert got.shape == (24, 2904, 3)
     np.testing.assert_array_equal(got.view(np.uint64), expected.view(np.uint64))
     assert stats.iterations >= 1
-    assert [p.iteration for p in seen] == list(range(stats.iterations + 1))
+    # The static edit of the key frame is reported first (counting from 0),
+    # then the space-time iteration: its initial guess and every iteration.
+    iterations = [p.iteration for p in seen]
+    n_space_time = stats.iterations + 1
+    assert iterations[-n_space_time:] == list(range(n_space_time))
+    key_stage = iterations[:-n_space_time]
+    assert key_stage == list(range(len(key_stage)))
     assert energy.shape == (stats.iterations + 1,)
     assert np.all(np.diff(objective) <= 1e-12 * objective[:-1])
     # Outside the window nothing moved; inside, the top moved by about `shift`.
@@ -84,3 +90,33 @@ def test_progress_exceptions_cancel_and_are_reraised(meshseq, cow):
         stats = session.deform()
         assert stats.iterations <= 5
         assert not np.array_equal(session.positions, cow.positions)
+
+
+def test_anderson_option_converges_in_fewer_iterations(meshseq, cow):
+    top, bottom, shift = _cow_edit(cow)
+    rest = cow.positions[KEY]
+    tight = dict(tolerance=1e-6, objective_tolerance=-1.0, max_iterations=2000)
+    results = {}
+    for anderson in (0, 5):
+        with meshseq.ArapSession(cow, anderson=anderson, **tight) as session:
+            session.set_window(*WINDOW)
+            vertices = np.concatenate([top, bottom])
+            targets = np.vstack([rest[top] + [shift, 0, 0], rest[bottom]])
+            session.add_key_frame_handles(KEY, vertices, targets)
+            stats = session.deform()
+            assert stats.converged
+            results[anderson] = (stats, session.positions)
+    # Several times fewer iterations to the same coordinate tolerance (measured
+    # on this edit: 65 against 679), and the same edit: the two stop at
+    # different distances from the common fixed point (the plain iteration's
+    # small steps stop it early), and their key-frame stages stop at
+    # different points too, so the results agree to the tolerance's order,
+    # not to rounding (measured: 8.6e-5 apart at a tolerance of 1e-7).
+    (plain, x_plain), (fast, x_fast) = results[0], results[5]
+    assert 4 * fast.iterations < plain.iterations, (fast.iterations, plain.iterations)
+    lo, hi = cow.bounding_box
+    assert np.abs(x_fast - x_plain).max() <= 1e-3 * float(np.linalg.norm(hi - lo))
+    with pytest.raises(meshseq.InvalidArgumentError, match="anderson"):
+        meshseq.ArapSession(cow, anderson=1000)
+    with pytest.raises(ValueError, match="anderson"):
+        meshseq.ArapSession(cow, anderson=-1)
