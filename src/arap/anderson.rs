@@ -82,23 +82,23 @@ impl Anderson {
     /// equations `(dF^T dF + eps I) theta = dF^T f`.
     fn coefficients(&self, f: &[f64]) -> Option<Vec<f64>> {
         let m = self.differences.len();
-        let mut a = vec![vec![0.0; m]; m];
+        // Row-major m x m.
+        let mut a = vec![0.0; m * m];
         let mut b = vec![0.0; m];
-        for i in 0..m {
-            let fi = &self.differences[i].1;
+        for (i, (_, fi)) in self.differences.iter().enumerate() {
             b[i] = dot(fi, f);
-            for j in 0..=i {
-                let v = dot(fi, &self.differences[j].1);
-                a[i][j] = v;
-                a[j][i] = v;
+            for (j, (_, fj)) in self.differences.iter().enumerate().take(i + 1) {
+                let v = dot(fi, fj);
+                a[i * m + j] = v;
+                a[j * m + i] = v;
             }
         }
-        let mean_diagonal = (0..m).map(|i| a[i][i]).sum::<f64>() / m as f64;
+        let mean_diagonal = (0..m).map(|i| a[i * m + i]).sum::<f64>() / m as f64;
         if !(mean_diagonal.is_finite() && mean_diagonal > 0.0) {
             return None;
         }
-        for (i, row) in a.iter_mut().enumerate() {
-            row[i] += REGULARISATION * mean_diagonal;
+        for i in 0..m {
+            a[i * m + i] += REGULARISATION * mean_diagonal;
         }
         solve_spd(a, b)
     }
@@ -114,41 +114,32 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     partial.iter().sum()
 }
 
-/// Solves the small symmetric positive definite system `a x = b` by
-/// Cholesky; `None` when a pivot is not positive or a value not finite.
-fn solve_spd(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
+/// Solves the small symmetric positive definite system `a x = b` (`a`
+/// row-major `m x m`) by Cholesky; `None` when a pivot is not positive or a
+/// value not finite.
+fn solve_spd(mut a: Vec<f64>, mut b: Vec<f64>) -> Option<Vec<f64>> {
     let m = b.len();
+    // The lower factor L overwrites the lower triangle of `a`.
     for j in 0..m {
-        let mut d = a[j][j];
-        for k in 0..j {
-            d -= a[j][k] * a[j][k];
-        }
+        let d = a[j * m + j] - (0..j).map(|k| a[j * m + k].powi(2)).sum::<f64>();
         if !(d.is_finite() && d > 0.0) {
             return None;
         }
         let d = d.sqrt();
-        a[j][j] = d;
+        a[j * m + j] = d;
         for i in j + 1..m {
-            let mut s = a[i][j];
-            for k in 0..j {
-                s -= a[i][k] * a[j][k];
-            }
-            a[i][j] = s / d;
+            let s = a[i * m + j] - (0..j).map(|k| a[i * m + k] * a[j * m + k]).sum::<f64>();
+            a[i * m + j] = s / d;
         }
     }
+    // L y = b, then L^T x = y.
     for i in 0..m {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= a[i][k] * b[k];
-        }
-        b[i] = s / a[i][i];
+        let s = b[i] - (0..i).map(|k| a[i * m + k] * b[k]).sum::<f64>();
+        b[i] = s / a[i * m + i];
     }
     for i in (0..m).rev() {
-        let mut s = b[i];
-        for k in i + 1..m {
-            s -= a[k][i] * b[k];
-        }
-        b[i] = s / a[i][i];
+        let s = b[i] - (i + 1..m).map(|k| a[k * m + i] * b[k]).sum::<f64>();
+        b[i] = s / a[i * m + i];
     }
     b.iter().all(|v| v.is_finite()).then_some(b)
 }
@@ -194,6 +185,17 @@ mod tests {
         let (accelerated, _) = run(Some(5));
         assert!(plain > 1000, "{plain}");
         assert!(accelerated < plain / 10, "{accelerated} vs {plain}");
+    }
+
+    #[test]
+    fn the_small_solve_inverts_a_known_system() {
+        // [[4, 2], [2, 3]] x = [2, 5]  ->  x = [-0.5, 2].
+        let x = solve_spd(vec![4.0, 2.0, 2.0, 3.0], vec![2.0, 5.0]).unwrap();
+        assert!(
+            (x[0] + 0.5).abs() < 1e-15 && (x[1] - 2.0).abs() < 1e-15,
+            "{x:?}"
+        );
+        assert!(solve_spd(vec![1.0, 2.0, 2.0, 1.0], vec![1.0, 1.0]).is_none());
     }
 
     #[test]

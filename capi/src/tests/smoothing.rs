@@ -203,9 +203,11 @@ fn progress_reports_each_step_and_cancel_writes_nothing() {
         ..Default::default()
     };
     let seq = sequence_handle(&bar.bending_sequence(4, 1.0).unwrap());
-    let mut opts = meshseq_smoothing_options::default();
-    opts.strength = 0.1;
-    opts.iterations = 2;
+    let opts = meshseq_smoothing_options {
+        strength: 0.1,
+        iterations: 2,
+        ..Default::default()
+    };
     let mut steps = Steps {
         seen: Vec::new(),
         cancel_at: usize::MAX,
