@@ -158,6 +158,7 @@ TEST_P(ArapVsCgal, StaticKeyFrameEdit) {
   opts.tolerance = 1e-300;
   opts.objective_tolerance = -1.0;  // the objective rule off too
   opts.max_iterations = n_iterations;
+  opts.anderson_history = 0;  // CGAL's plain local/global iteration, step for step
   meshseq_arap_stats stats = meshseq::make_arap_stats();
   const std::vector<double> ours = meshseq::static_deform(seq, 0, {}, edit.handles, edit.targets,
                                                           &opts, &stats);

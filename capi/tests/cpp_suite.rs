@@ -226,7 +226,7 @@ fn cmake_package_cpp_suite_and_examples() {
             "cpp_tests_memcheck",
             "-DMESHSEQ_MEMCHECK=ON",
             &["-L", "memcheck", "--parallel", "2"][..],
-            &["--target", "meshseq_tests"][..],
+            &["--target", "meshseq_tests", "hostile_c"][..],
         ),
     ] {
         let t = Instant::now();
