@@ -77,7 +77,7 @@ pub fn load_input(
 
 /// Stages `dir/STEM.mdd` or `dir/STEM.pc2`: `positions` (`K x V`,
 /// frame-major) as a cache in `format` with `timing`; returns its file name.
-pub fn stage_cache(
+fn stage_cache(
     out: &mut StagedOutput,
     dir: &Path,
     stem: &str,
@@ -90,6 +90,32 @@ pub fn stage_cache(
     let name = format!("{stem}.{}", format.extension());
     out.write(&dir.join(&name), &cache.to_bytes(format)?)?;
     Ok(name)
+}
+
+/// Stages a result (`positions`, `K x V`) in the input's form: from a point
+/// cache, `dir/STEM.mdd|pc2` in its format and timing, plus the OBJ frames
+/// when `obj_frames`; from a folder, the OBJ frames. Returns the cache's
+/// file name and whether the OBJ frames were staged.
+pub fn stage_result(
+    out: &mut StagedOutput,
+    dir: &Path,
+    stem: &str,
+    seq: &MeshSequence,
+    positions: &[Vec3],
+    source: &Source,
+    obj_frames: bool,
+) -> CliResult<(Option<String>, bool)> {
+    let cache_name = match source {
+        Source::Cache { format, timing, .. } => Some(stage_cache(
+            out, dir, stem, seq, positions, *format, timing,
+        )?),
+        Source::Folder(_) => None,
+    };
+    let obj_frames = cache_name.is_none() || obj_frames;
+    if obj_frames {
+        stage_frames(out, dir, seq, positions)?;
+    }
+    Ok((cache_name, obj_frames))
 }
 
 /// Loads the OBJ frames of `dir` (validated with `policy`).

@@ -304,13 +304,25 @@ type State<'s, const D: usize> = (
 /// The global step's right-hand side and increment buffers.
 type Buffers<'s> = (&'s mut Vec<f64>, &'s mut Vec<f64>);
 
-/// Reports an iteration to the callback; `Err(Cancelled)` when it asks.
-fn report(
+/// Records an iteration's energy and objective, applies the stopping rules
+/// (from iteration `rules_from` on) and reports to the callback. Returns
+/// whether the iteration is done; `Err(Cancelled)` when the callback asks.
+fn record<const D: usize>(
+    input: &SolveInput<D>,
+    stats: &mut ArapStats,
     progress: &mut Option<&mut dyn FnMut(Progress) -> bool>,
-    stats: &ArapStats,
-    energy: f64,
-    objective: f64,
-) -> Result<()> {
+    (energy, objective): (f64, f64),
+    rules_from: usize,
+) -> Result<bool> {
+    stats.energy.push(energy);
+    stats.objective.push(objective);
+    let reason = if stats.iterations < rules_from {
+        StopReason::IterationLimit
+    } else {
+        stop_rule(stats, input.tolerance, input.objective_tolerance)
+    };
+    let done = reason != StopReason::IterationLimit || stats.iterations >= input.max_iterations;
+    stats.stopped_by = reason;
     if let Some(cb) = progress.as_deref_mut() {
         let p = Progress {
             iteration: stats.iterations,
@@ -328,7 +340,7 @@ fn report(
             ));
         }
     }
-    Ok(())
+    Ok(done)
 }
 
 /// The plain local/global iteration from the initial guess in `state`.
@@ -347,14 +359,8 @@ fn plain<const D: usize>(
         let start = Instant::now();
         let energy = local_step(prep, input.rest, x, input.rotation_smoothness, rot, warm);
         stats.local_seconds += start.elapsed().as_secs_f64();
-        let penalty = penalty(prep, x, target);
-        stats.energy.push(energy);
-        stats.objective.push(energy + penalty);
-        let reason = stop_rule(stats, input.tolerance, input.objective_tolerance);
-        let done = reason != StopReason::IterationLimit || stats.iterations >= input.max_iterations;
-        stats.stopped_by = reason;
-        report(&mut progress, stats, energy, energy + penalty)?;
-        if done {
+        let objective = energy + penalty(prep, x, target);
+        if record(input, stats, &mut progress, (energy, objective), 0)? {
             return Ok(());
         }
         global_step(prep, input, target, rot, x, rhs, delta, stats)?;
@@ -386,20 +392,11 @@ fn accelerated<const D: usize>(
     let mut energy = fit_and_measure(prep, input, x, rot, warm, stats);
     let mut objective = energy + penalty(prep, x, target);
     loop {
-        stats.energy.push(energy);
-        stats.objective.push(objective);
         // The first iteration is a plain step (no history yet): a small
         // plain step says little when the plain iteration crawls, so the
         // rules apply from the first accelerated attempt on.
-        let reason = if stats.iterations < MIN_ACCELERATED_ITERATIONS {
-            StopReason::IterationLimit
-        } else {
-            stop_rule(stats, input.tolerance, input.objective_tolerance)
-        };
-        let done = reason != StopReason::IterationLimit || stats.iterations >= input.max_iterations;
-        stats.stopped_by = reason;
-        report(&mut progress, stats, energy, objective)?;
-        if done {
+        let rules_from = MIN_ACCELERATED_ITERATIONS;
+        if record(input, stats, &mut progress, (energy, objective), rules_from)? {
             return Ok(());
         }
         let mut g = x.clone();

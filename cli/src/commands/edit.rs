@@ -33,22 +33,15 @@ pub fn run(args: &EditArgs) -> CliResult<()> {
 
     let mut out = StagedOutput::new();
     out.create_dir(&args.out)?;
-    let cache_name = match &source {
-        sequence_io::Source::Cache { format, timing, .. } => Some(sequence_io::stage_cache(
-            &mut out,
-            &args.out,
-            "edited",
-            &seq,
-            &result.positions,
-            *format,
-            timing,
-        )?),
-        sequence_io::Source::Folder(_) => None,
-    };
-    let obj_frames = cache_name.is_none() || args.obj_frames;
-    if obj_frames {
-        sequence_io::stage_frames(&mut out, &args.out, &seq, &result.positions)?;
-    }
+    let (cache_name, obj_frames) = sequence_io::stage_result(
+        &mut out,
+        &args.out,
+        "edited",
+        &seq,
+        &result.positions,
+        &source,
+        args.obj_frames,
+    )?;
     let name = source.name();
     let glb = glb::glb_bytes(
         &result.positions,

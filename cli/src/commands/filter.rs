@@ -71,15 +71,15 @@ pub fn run(args: &FilterArgs) -> CliResult<()> {
 
     let mut out = StagedOutput::new();
     out.create_dir(&args.out)?;
-    let cache_name = match &source {
-        sequence_io::Source::Cache { format, timing, .. } => Some(sequence_io::stage_cache(
-            &mut out, &args.out, "filtered", &seq, &filtered, *format, timing,
-        )?),
-        sequence_io::Source::Folder(_) => None,
-    };
-    if cache_name.is_none() || args.obj_frames {
-        sequence_io::stage_frames(&mut out, &args.out, &seq, &filtered)?;
-    }
+    let (cache_name, _) = sequence_io::stage_result(
+        &mut out,
+        &args.out,
+        "filtered",
+        &seq,
+        &filtered,
+        &source,
+        args.obj_frames,
+    )?;
     let name = source.name();
     let glb = glb::glb_bytes(
         &filtered,
