@@ -87,8 +87,8 @@ fn spectrum_writes_the_pairs_picture_and_report() {
     );
     for &row in &rows {
         let tiles: Vec<[u8; 3]> = cols.iter().flat_map(|&c| pic.tile(c, row)).collect();
-        let red = tiles.iter().any(|p| p[0] > p[2] + 40);
-        let blue = tiles.iter().any(|p| p[2] > p[0] + 40);
+        let red = tiles.iter().any(|p| u16::from(p[0]) > u16::from(p[2]) + 40);
+        let blue = tiles.iter().any(|p| u16::from(p[2]) > u16::from(p[0]) + 40);
         assert!(red && blue, "row at {row:?} lacks a sign");
     }
 }
