@@ -2,7 +2,8 @@
 //! (SPEC §3.4 rev 3): every sequence that passes validation gets an operator
 //! with both duals — never a quadrature failure — and its mass and spatial
 //! weights are within 1e-10 (SPEC error, `max |x - ref| / max |ref|`) of the
-//! same sequence integrated at a 1000 times tighter tolerance.
+//! same sequence integrated at a 1000 (where rounding allows it, else 100)
+//! times tighter tolerance.
 #![no_main]
 
 use std::sync::Arc;
@@ -88,7 +89,13 @@ fuzz_target!(|input: Input| {
         };
         let lap = Laplacian::new(seq.clone(), &opts(Quadrature::DEFAULT_TOLERANCE))
             .unwrap_or_else(|e| panic!("{dual:?}, beta {beta}: a validated sequence failed: {e}"));
+        // The reference: 1000 times tighter where rounding allows it. Next to
+        // a spike (a triangle flipping between frames) the 1e-13 acceptance
+        // asks pieces ~1e-9 wide for an accuracy at the rounding level of the
+        // cotangent there and can exhaust the bisections; the reference is
+        // then 100 times tighter. Either is an independent check of `lap`.
         let fine = Laplacian::new(seq.clone(), &opts(1e-13))
+            .or_else(|_| Laplacian::new(seq.clone(), &opts(1e-12)))
             .unwrap_or_else(|e| panic!("{dual:?}, beta {beta}: the reference failed: {e}"));
         let (m, w) = (
             rel_err(lap.mass(), fine.mass()),
