@@ -2,8 +2,8 @@
 //! (SPEC §3.4 rev 3): every sequence that passes validation gets an operator
 //! with both duals — never a quadrature failure — and its mass and spatial
 //! weights are within 1e-10 (SPEC error, `max |x - ref| / max |ref|`) of the
-//! same sequence integrated at a 1000 (where rounding allows it, else 100)
-//! times tighter tolerance.
+//! same sequence integrated at a 1000 times tighter tolerance (100 or 10
+//! times where rounding next to a spike does not allow that).
 #![no_main]
 
 use std::sync::Arc;
@@ -47,9 +47,11 @@ fuzz_target!(|input: Input| {
         ..Default::default()
     };
     let frames = 2 + input.n_frames as usize % 3;
-    let clean = shape
-        .bending_sequence(frames, f64::from(input.bend) / 64.0)
-        .expect("a valid bar");
+    // Bent far enough, the clean bar itself has triangles that collapse
+    // between frames (a real degeneracy, refused by validation).
+    let Ok(clean) = shape.bending_sequence(frames, f64::from(input.bend) / 64.0) else {
+        return;
+    };
     let noise = Noise {
         model: if input.along_normals {
             NoiseModel::AlongNormals
@@ -89,13 +91,15 @@ fuzz_target!(|input: Input| {
         };
         let lap = Laplacian::new(seq.clone(), &opts(Quadrature::DEFAULT_TOLERANCE))
             .unwrap_or_else(|e| panic!("{dual:?}, beta {beta}: a validated sequence failed: {e}"));
-        // The reference: 1000 times tighter where rounding allows it. Next to
-        // a spike (a triangle flipping between frames) the 1e-13 acceptance
-        // asks pieces ~1e-9 wide for an accuracy at the rounding level of the
-        // cotangent there and can exhaust the bisections; the reference is
-        // then 100 times tighter. Either is an independent check of `lap`.
-        let fine = Laplacian::new(seq.clone(), &opts(1e-13))
-            .or_else(|_| Laplacian::new(seq.clone(), &opts(1e-12)))
+        // The reference: the tightest of 1000, 100 and 10 times the default
+        // tolerance that converges. Next to a spike (a triangle flipping
+        // between frames) the cotangent is only as accurate as the cross
+        // product it divides by, and a tight acceptance asks pieces ~1e-9
+        // wide for more than that: the bisections run out.
+        let fine = [1e-13, 1e-12]
+            .iter()
+            .find_map(|&t| Laplacian::new(seq.clone(), &opts(t)).ok())
+            .map_or_else(|| Laplacian::new(seq.clone(), &opts(1e-11)), Ok)
             .unwrap_or_else(|e| panic!("{dual:?}, beta {beta}: the reference failed: {e}"));
         let (m, w) = (
             rel_err(lap.mass(), fine.mass()),
