@@ -557,6 +557,8 @@ inline meshseq_key_frame_options default_key_frame_options() {
 }
 
 /// A space-time ARAP editing session (wraps meshseq_arap). One thread at a time.
+/// Its operator is assembled at the first deform(), for the frames the window
+/// touches only (see meshseq_arap_new()).
 class Arap {
 public:
     /// Options initialised by meshseq_arap_options_default().

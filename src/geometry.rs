@@ -170,6 +170,13 @@ fn quadratic_roots(a: f64, b: f64, c: f64) -> [Option<f64>; 2] {
     [Some(q / c), Some(a / q)]
 }
 
+/// `x * 2^e`, exact unless the result leaves the normal range (`2^e` is
+/// applied in two factors, so `e` may reach twice the exponent range).
+pub(crate) fn times_power_of_two(x: f64, e: i32) -> f64 {
+    let half = e / 2;
+    x * 2f64.powi(half) * 2f64.powi(e - half)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use crate::connectivity::Connectivity;
-use crate::error::{Error, ErrorKind, Result, checked_mul};
+use crate::error::{Error, ErrorKind, Result, checked_mul, try_vec};
 use crate::geometry::{self, Vec3};
 
 /// Relative threshold of SPEC §1: a triangle is degenerate at a frame when
@@ -233,6 +233,62 @@ impl MeshSequence {
             Some(self.times.clone()),
             options,
         )
+    }
+
+    /// Frames `first..=last` as a sequence of their own: the same
+    /// connectivity (shared), positions and times (not shifted), and the
+    /// degeneracies of those frames and of the intervals between them,
+    /// renumbered from `first`. Nothing is validated again: every frame
+    /// passed validation here.
+    ///
+    /// Errors ([`ErrorKind::InvalidArgument`]): `first > last`, `last >= K`;
+    /// [`ErrorKind::TooFewFrames`] when `first == last`.
+    pub fn frames(&self, first: usize, last: usize) -> Result<MeshSequence> {
+        if first > last || last >= self.n_frames {
+            return Err(Error::invalid_argument(format!(
+                "frames {first}..={last} are not inside the frames 0..={}",
+                self.n_frames - 1
+            )));
+        }
+        check_frame_count(last - first + 1)?;
+        let v = self.n_vertices();
+        let renumbered = |pairs: &[(u32, u32)], end: usize| -> Vec<(u32, u32)> {
+            pairs
+                .iter()
+                .filter(|&&(k, _)| (first..end).contains(&(k as usize)))
+                .map(|&(k, f)| (k - first as u32, f))
+                .collect()
+        };
+        let source = &self.positions[first * v..(last + 1) * v];
+        let mut positions = try_vec(source.len(), [0.0; 3])?;
+        positions.copy_from_slice(source);
+        Ok(MeshSequence {
+            connectivity: self.connectivity.clone(),
+            n_frames: last - first + 1,
+            positions,
+            times: self.times[first..=last].to_vec(),
+            degeneracies: Degeneracies {
+                zero_area: renumbered(&self.degeneracies.zero_area, last + 1),
+                collapsing: renumbered(&self.degeneracies.collapsing, last),
+            },
+        })
+    }
+
+    /// This sequence with every coordinate times `2^e` (exact unless a
+    /// coordinate leaves the normal range; the same times and flags).
+    pub(crate) fn scaled_by_power_of_two(&self, e: i32) -> Result<MeshSequence> {
+        let mut positions = try_vec(self.positions.len(), [0.0; 3])?;
+        positions
+            .par_iter_mut()
+            .zip(&self.positions)
+            .for_each(|(q, p)| *q = p.map(|x| crate::geometry::times_power_of_two(x, e)));
+        Ok(MeshSequence {
+            connectivity: self.connectivity.clone(),
+            n_frames: self.n_frames,
+            positions,
+            times: self.times.clone(),
+            degeneracies: self.degeneracies.clone(),
+        })
     }
 
     fn find_degeneracies(&self) -> Degeneracies {

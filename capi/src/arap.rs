@@ -228,7 +228,8 @@ pub struct meshseq_arap_stats {
     pub max_time_drift: f64,
     /// The soft-constraint weight used.
     pub kappa: f64,
-    /// Wall-clock seconds building and factorising the system (0 when reused).
+    /// Wall-clock seconds assembling the window's weights (when needed), building and
+    /// factorising the system (0 when reused).
     pub factor_seconds: f64,
     /// Wall-clock seconds in local steps.
     pub local_seconds: f64,
@@ -311,8 +312,13 @@ pub extern "C" fn meshseq_arap_options_default(opts: *mut meshseq_arap_options) 
 }
 
 /// Starts a session on a sequence; it builds its own Laplacian (cotangent
-/// dual, default quadrature, `opts->beta` and `opts->weighting`). ROI: all
-/// vertices; window: all frames; no key frames.
+/// dual, default quadrature, `opts->beta` and `opts->weighting`) at the first
+/// meshseq_arap_deform(), for the frames the window touches only (k0-1..k1+1
+/// where they exist; k0-r..k1+r for the Gaussian weighting of radius r), and
+/// again when a later window reaches beyond them: the cost and memory of an
+/// edit follow the window, not the length of the sequence, and the weights
+/// are the whole sequence operator's, bit for bit. ROI: all vertices;
+/// window: all frames; no key frames.
 ///
 /// @param sequence The rest sequence (borrowed for the call, not changed; the session keeps what it
 ///                 needs, so the sequence may be freed first). Must not be NULL.
@@ -320,9 +326,9 @@ pub extern "C" fn meshseq_arap_options_default(opts: *mut meshseq_arap_options) 
 /// @param out      Out: the session, owned by the caller (release with meshseq_arap_free()). Must
 ///                 not be NULL; written only on success.
 /// @return MESHSEQ_OK, MESHSEQ_ERR_INVALID_ARGUMENT (an option or struct_size, named),
-///         MESHSEQ_ERR_NULL_ARGUMENT, an error of meshseq_laplacian_new() (ZERO_AREA_TRIANGLE,
-///         COLLAPSING_TRIANGLE, QUADRATURE_NOT_CONVERGED, SIZE_OVERFLOW, OUT_OF_MEMORY),
-///         MESHSEQ_ERR_POISONED (the sequence) or MESHSEQ_ERR_INTERNAL.
+///         MESHSEQ_ERR_NULL_ARGUMENT, MESHSEQ_ERR_OUT_OF_MEMORY, MESHSEQ_ERR_POISONED (the
+///         sequence) or MESHSEQ_ERR_INTERNAL. The operator's own errors come from the deform that
+///         assembles it.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_new(
     sequence: *const meshseq_sequence,
@@ -679,7 +685,9 @@ fn stats_out(st: &ArapStats, struct_size: usize) -> meshseq_arap_stats {
 }
 
 /// Runs the edit: static key-frame edits, (re)factorisation when the ROI,
-/// window, key frames or anchors changed, then local/global iterations until
+/// window, key frames or anchors changed (after assembling the operator of
+/// the frames the window touches, for a session from meshseq_arap_new(), when
+/// the weights held do not cover them), then local/global iterations until
 /// the tolerance or the iteration limit (reaching the limit is not an error:
 /// `stats->converged` is then 0). At least one key frame is needed.
 ///
@@ -700,7 +708,10 @@ fn stats_out(st: &ArapStats, struct_size: usize) -> meshseq_arap_stats {
 ///         outside the ROI, a bad stats->struct_size; named); MESHSEQ_ERR_NON_FINITE_RESULT (the
 ///         energy, residual or a position overflowed; nothing changed);
 ///         MESHSEQ_ERR_NOT_POSITIVE_DEFINITE
-///         (factorisation); MESHSEQ_ERR_OUT_OF_MEMORY; MESHSEQ_ERR_NULL_ARGUMENT;
+///         (factorisation); an error of meshseq_laplacian_new() on the frames the window touches
+///         (ZERO_AREA_TRIANGLE, COLLAPSING_TRIANGLE, QUADRATURE_NOT_CONVERGED, SIZE_OVERFLOW;
+///         frames named by their index in the sequence); MESHSEQ_ERR_OUT_OF_MEMORY;
+///         MESHSEQ_ERR_NULL_ARGUMENT;
 ///         MESHSEQ_ERR_POISONED; MESHSEQ_ERR_INTERNAL.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_deform(

@@ -7,9 +7,7 @@ use std::time::Instant;
 
 use meshseq::MeshSequence;
 use meshseq::geometry::Vec3;
-use meshseq::{
-    ArapOptions, ArapSession, ArapStats, DegeneratePolicy, KeyFrame, Laplacian, LaplacianOptions,
-};
+use meshseq::{ArapOptions, ArapSession, ArapStats, DegeneratePolicy, KeyFrame, LaplacianOptions};
 
 use crate::error::{CliError, CliResult};
 use crate::progress::IterationBar;
@@ -34,7 +32,8 @@ pub struct EditResult {
     pub stats: ArapStats,
     /// Wall-clock seconds of the whole edit (operator assembly included).
     pub total_seconds: f64,
-    /// Seconds building the space-time operator and the ARAP weights.
+    /// Seconds setting up the session (the operator of the window's frames
+    /// is assembled by its deform: [`ArapStats::factor_seconds`]).
     pub setup_seconds: f64,
 }
 
@@ -65,16 +64,16 @@ pub fn check_plan(seq: &MeshSequence, plan: &EditPlan) -> CliResult<()> {
 pub fn run(seq: &Arc<MeshSequence>, plan: &EditPlan, label: &str) -> CliResult<EditResult> {
     check_plan(seq, plan)?;
     let start = Instant::now();
-    let lap = Laplacian::new(
-        seq.clone(),
-        &LaplacianOptions {
-            beta: plan.options.beta,
-            weighting: plan.options.weighting,
-            degenerate: plan.degenerate,
-            ..LaplacianOptions::default()
-        },
-    )?;
-    let mut session = ArapSession::with_laplacian(&lap, plan.options)?;
+    // The session assembles the operator of the frames the window touches
+    // only, in its first deform.
+    let operator = LaplacianOptions {
+        beta: plan.options.beta,
+        beta_relative: plan.options.beta_relative,
+        weighting: plan.options.weighting,
+        degenerate: plan.degenerate,
+        ..LaplacianOptions::default()
+    };
+    let mut session = ArapSession::with_operator_options(seq.clone(), plan.options, &operator)?;
     session.set_region_of_interest(plan.roi.as_deref())?;
     session.set_window(plan.window.0, plan.window.1)?;
     session.set_key_frames(plan.key_frames.clone())?;

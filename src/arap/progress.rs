@@ -60,7 +60,8 @@ pub struct ArapStats {
     pub kappa: f64,
     /// The beta used (resolved from a relative beta; zero for static edits).
     pub beta: f64,
-    /// Seconds building and factorising the system (zero when reused).
+    /// Seconds assembling the window's weights (when the ones held do
+    /// not cover it), building and factorising the system (zero when reused).
     pub factor_seconds: f64,
     /// Seconds in local steps (rotation fits and energy).
     pub local_seconds: f64,

@@ -6,6 +6,13 @@
 //! solved, with edges leaving it dropped; everything else is copied through.
 //! Key frames are soft-anchored as whole frames; the ROI boundary (every frame)
 //! and the window ends are soft-anchored at rest unless switched off.
+//!
+//! A session made with [`ArapSession::new`] assembles its weights lazily, at
+//! the first deform of a window `[k0, k1]`, and only for the frames that the
+//! window's unknowns touch: `k0-R ..= k1+R` where they exist (`R` the temporal
+//! band radius, 1 for the DEC weights). The cost and memory of editing a
+//! window do not grow with the length of the capture, and the weights equal
+//! the whole sequence operator's bit for bit.
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -20,7 +27,7 @@ use super::progress::{ArapStats, Progress};
 use super::region::Region;
 use super::solver::{Iterate, Prepared, SolveInput, solve};
 use super::weights::ArapWeights;
-use crate::error::{Error, ErrorKind, Result};
+use crate::error::{Error, ErrorKind, Result, try_vec};
 use crate::geometry::Vec3;
 use crate::operator::{Laplacian, LaplacianOptions, resolve_beta};
 use crate::sequence::MeshSequence;
@@ -199,7 +206,11 @@ struct CachedEditor {
 /// result [`positions`](Self::positions) is `K x V` points, frame-major.
 pub struct ArapSession {
     seq: Arc<MeshSequence>,
-    weights: ArapWeights,
+    /// The weights of (at least) the frames the current system touches.
+    weights: Option<ArapWeights>,
+    /// How to assemble them when the window moves beyond them (`None`:
+    /// they were given, for the whole sequence).
+    assembly: Option<LaplacianOptions>,
     options: ArapOptions,
     roi: Option<Vec<u32>>,
     window: (usize, usize),
@@ -213,38 +224,55 @@ pub struct ArapSession {
 impl ArapSession {
     /// A session on `seq` with the weights of its space-time operator
     /// (cotangent dual, default quadrature, `beta = options.beta`,
-    /// `weighting = options.weighting`).
+    /// `weighting = options.weighting`), assembled at the first
+    /// [`deform`](Self::deform) for the frames the window touches only (see
+    /// the module docs), and again when a new window reaches beyond them.
+    ///
+    /// Errors: invalid options ([`ErrorKind::InvalidArgument`]). The
+    /// operator's own errors (a degenerate triangle under the fail policy,
+    /// quadrature) come from the deform that assembles it, naming frames by
+    /// their index in `seq`.
     pub fn new(seq: Arc<MeshSequence>, options: ArapOptions) -> Result<ArapSession> {
+        let operator = LaplacianOptions {
+            beta: options.beta,
+            beta_relative: options.beta_relative,
+            weighting: options.weighting,
+            ..LaplacianOptions::default()
+        };
+        ArapSession::with_operator_options(seq, options, &operator)
+    }
+
+    /// [`new`](Self::new) with the weights of the operator built with
+    /// `operator` (another spatial dual, quadrature or degenerate policy),
+    /// assembled in the same lazy, window-only way. Its beta (resolved on
+    /// `seq`) and weighting must equal those of `options`.
+    ///
+    /// Errors: invalid options or a beta or weighting that differ
+    /// ([`ErrorKind::InvalidArgument`]).
+    pub fn with_operator_options(
+        seq: Arc<MeshSequence>,
+        options: ArapOptions,
+        operator: &LaplacianOptions,
+    ) -> Result<ArapSession> {
         let options = resolved(&seq, options)?;
-        let lap = Laplacian::new(
-            seq,
-            &LaplacianOptions {
-                beta: options.beta,
-                weighting: options.weighting,
-                ..LaplacianOptions::default()
-            },
-        )?;
-        ArapSession::with_laplacian(&lap, options)
+        check_options(&options)?;
+        operator.validate()?;
+        let operator = LaplacianOptions {
+            beta_relative: None,
+            ..operator.resolved(&seq)?
+        };
+        check_operator(operator.beta, operator.weighting, &options)?;
+        Ok(ArapSession {
+            assembly: Some(operator),
+            ..ArapSession::unweighted(seq, options)?
+        })
     }
 
     /// A session using an existing operator's (clamped) weights; its beta
     /// and weighting must equal `options.beta` and `options.weighting`.
     pub fn with_laplacian(lap: &Laplacian, options: ArapOptions) -> Result<ArapSession> {
         let options = resolved(lap.sequence(), options)?;
-        if lap.options().beta != options.beta {
-            return Err(Error::invalid_argument(format!(
-                "the operator was built with beta = {}, the options ask for beta = {}",
-                lap.options().beta,
-                options.beta
-            )));
-        }
-        if lap.weighting() != options.weighting {
-            return Err(Error::invalid_argument(format!(
-                "the operator was built with weighting {:?}, the options ask for {:?}",
-                lap.weighting(),
-                options.weighting
-            )));
-        }
+        check_operator(lap.options().beta, lap.weighting(), &options)?;
         ArapSession::with_weights(
             lap.sequence().clone(),
             ArapWeights::from_laplacian(lap)?,
@@ -274,16 +302,60 @@ impl ArapSession {
         let options = resolved(&seq, options)?;
         check_options(&options)?;
         Ok(ArapSession {
+            weights: Some(weights),
+            ..ArapSession::unweighted(seq, options)?
+        })
+    }
+
+    /// A session with neither weights nor a way to assemble them.
+    fn unweighted(seq: Arc<MeshSequence>, options: ArapOptions) -> Result<ArapSession> {
+        let mut positions = try_vec(seq.positions().len(), [0.0; 3])?;
+        positions.copy_from_slice(seq.positions());
+        Ok(ArapSession {
             window: (0, seq.n_frames() - 1),
-            positions: seq.positions().to_vec(),
+            positions,
             seq,
-            weights,
+            weights: None,
+            assembly: None,
             options,
             roi: None,
             key_frames: Vec::new(),
             system: None,
             editors: Vec::new(),
         })
+    }
+
+    /// The weights of frames `k0-R ..= k1+R` (where they exist), assembling
+    /// them if the ones held do not cover these frames; the seconds spent.
+    fn weights_for(&mut self, (k0, k1): (usize, usize)) -> Result<f64> {
+        let radius = self.options.weighting.radius();
+        let (first, last) = (
+            k0.saturating_sub(radius),
+            (k1 + radius).min(self.seq.n_frames() - 1),
+        );
+        if self.weights.as_ref().is_some_and(|w| w.covers(first, last)) {
+            return Ok(0.0);
+        }
+        let Some(assembly) = &self.assembly else {
+            return Err(Error::new(
+                ErrorKind::Internal,
+                "ARAP weights missing for the window",
+            ));
+        };
+        let start = Instant::now();
+        // Free the old weights first: the new ones may be as large.
+        self.weights = None;
+        let lap = Laplacian::of_frames(&self.seq, first, last, assembly)?;
+        self.weights = Some(ArapWeights::from_laplacian_at(&lap, first)?);
+        Ok(start.elapsed().as_secs_f64())
+    }
+
+    /// The weights held (present once [`weights_for`](Self::weights_for)
+    /// succeeded for the current system).
+    fn weights(&self) -> Result<&ArapWeights> {
+        self.weights
+            .as_ref()
+            .ok_or_else(|| Error::new(ErrorKind::Internal, "ARAP weights missing"))
     }
 
     /// The sequence being edited (the rest positions).
@@ -469,8 +541,9 @@ impl ArapSession {
         let mut factor_seconds = 0.0;
         if self.system.as_ref().is_none_or(|s| s.key != key) {
             self.system = None;
+            let assembly_seconds = self.weights_for(key.window)?;
             let system = self.build_system(key)?;
-            factor_seconds = system.prepared.factor_seconds;
+            factor_seconds = assembly_seconds + system.prepared.factor_seconds;
             self.system = Some(system);
         }
         let start = Instant::now();
@@ -598,9 +671,10 @@ impl ArapSession {
         let nr = region.len();
         let unknown = |k: usize, r: usize| ((k - k0) * nr + r) as u32;
         let roi_edges = region.edges(conn);
+        let weights = self.weights()?;
         let mut edges = Vec::new();
         for k in k0..=k1 {
-            let w = self.weights.spatial(k);
+            let w = weights.spatial(k);
             edges.extend(
                 roi_edges
                     .iter()
@@ -608,8 +682,8 @@ impl ArapSession {
                     .map(|&(a, b, e)| (unknown(k, a as usize), unknown(k, b as usize), w[e])),
             );
             // Temporal edges to frames k+1 .. k+R inside the window.
-            for d in (1..=self.weights.radius()).take_while(|d| k + d <= k1) {
-                let wt = self.weights.temporal_at(d, k);
+            for d in (1..=weights.radius()).take_while(|d| k + d <= k1) {
+                let wt = weights.temporal_at(d, k);
                 edges.extend(
                     region
                         .vertices
@@ -623,7 +697,10 @@ impl ArapSession {
         let (anchors, anchor_source) = anchors(&region, &key, &self.options);
         let kappa = match key.kappa {
             Some(k) => k,
-            None => default_kappa(self.mean_diagonal(&region, key.window), "ROI x window")?,
+            None => default_kappa(
+                mean_diagonal(&self.seq, weights, &region, key.window),
+                "ROI x window",
+            )?,
         };
         let describe =
             |u: usize| format!("frame {} vertex {}", k0 + u / nr, region.vertices[u % nr]);
@@ -647,33 +724,6 @@ impl ArapSession {
             rest,
             last: None,
         })
-    }
-
-    /// Mean over ROI x window of the diagonal of the whole sequence's `-W+`.
-    fn mean_diagonal(&self, region: &Region, (k0, k1): (usize, usize)) -> f64 {
-        let conn = self.seq.connectivity();
-        let n_frames = self.seq.n_frames();
-        let mut total = 0.0;
-        let mut diag = vec![0.0; conn.n_vertices()];
-        for k in k0..=k1 {
-            diag.iter_mut().for_each(|d| *d = 0.0);
-            for (&[i, j], &w) in conn.edges().iter().zip(self.weights.spatial(k)) {
-                diag[i as usize] += w;
-                diag[j as usize] += w;
-            }
-            let radius = self.weights.radius();
-            for &i in &region.vertices {
-                let i = i as usize;
-                let before: f64 = (1..=radius.min(k))
-                    .map(|d| self.weights.temporal_at(d, k - d)[i])
-                    .sum();
-                let after: f64 = (1..=radius.min(n_frames - 1 - k))
-                    .map(|d| self.weights.temporal_at(d, k)[i])
-                    .sum();
-                total += diag[i] + before + after;
-            }
-        }
-        total / (region.len() * (k1 - k0 + 1)) as f64
     }
 
     /// The edited positions of every key frame's ROI vertices (`V` points
@@ -857,6 +907,55 @@ fn reborrow<'a>(
         Some(cb) => Some(&mut **cb),
         None => None,
     }
+}
+
+/// Mean over ROI x window of the diagonal of the whole sequence's `-W+`.
+fn mean_diagonal(
+    seq: &MeshSequence,
+    weights: &ArapWeights,
+    region: &Region,
+    (k0, k1): (usize, usize),
+) -> f64 {
+    let conn = seq.connectivity();
+    let n_frames = seq.n_frames();
+    let mut total = 0.0;
+    let mut diag = vec![0.0; conn.n_vertices()];
+    for k in k0..=k1 {
+        diag.iter_mut().for_each(|d| *d = 0.0);
+        for (&[i, j], &w) in conn.edges().iter().zip(weights.spatial(k)) {
+            diag[i as usize] += w;
+            diag[j as usize] += w;
+        }
+        let radius = weights.radius();
+        for &i in &region.vertices {
+            let i = i as usize;
+            let before: f64 = (1..=radius.min(k))
+                .map(|d| weights.temporal_at(d, k - d)[i])
+                .sum();
+            let after: f64 = (1..=radius.min(n_frames - 1 - k))
+                .map(|d| weights.temporal_at(d, k)[i])
+                .sum();
+            total += diag[i] + before + after;
+        }
+    }
+    total / (region.len() * (k1 - k0 + 1)) as f64
+}
+
+/// An operator with `beta` and `weighting` gives the weights `options` ask for.
+fn check_operator(beta: f64, weighting: Weighting, options: &ArapOptions) -> Result<()> {
+    if beta != options.beta {
+        return Err(Error::invalid_argument(format!(
+            "the operator was built with beta = {beta}, the options ask for beta = {}",
+            options.beta
+        )));
+    }
+    if weighting != options.weighting {
+        return Err(Error::invalid_argument(format!(
+            "the operator was built with weighting {weighting:?}, the options ask for {:?}",
+            options.weighting
+        )));
+    }
+    Ok(())
 }
 
 /// `options` with beta resolved for `seq` (`beta_relative` kept).

@@ -17,8 +17,14 @@ use crate::weighting::TemporalBand;
 /// (`temporal[k*V + i]` for the edge from frame `k` to `k+1`), followed by
 /// the `(K-d) x V` edges from frame `k` to `k+d` for `d = 2..R`.
 /// Every entry is finite and `>= 0`.
+///
+/// A session that assembles its own weights holds them only for the frames
+/// its window touches: then frame `k` of these weights is frame
+/// [`first_frame`](Self::first_frame)` + k` of the sequence, and the
+/// accessors take the sequence's frame numbers.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArapWeights {
+    first_frame: usize,
     n_frames: usize,
     n_vertices: usize,
     n_edges: usize,
@@ -31,15 +37,24 @@ impl ArapWeights {
     /// The clamped weights of the space-time operator `lap` (its spatial
     /// weights `max(w, 0)`, its temporal weights over its whole band as they are).
     pub fn from_laplacian(lap: &Laplacian) -> Result<ArapWeights> {
+        Self::from_laplacian_at(lap, 0)
+    }
+
+    /// [`from_laplacian`](Self::from_laplacian) for the operator of frames
+    /// `first_frame..` of a longer sequence ([`Laplacian::of_frames`]).
+    pub(crate) fn from_laplacian_at(lap: &Laplacian, first_frame: usize) -> Result<ArapWeights> {
         let seq = lap.sequence();
-        ArapWeights::with_band(
-            seq.n_frames(),
-            seq.n_vertices(),
-            seq.connectivity().n_edges(),
-            lap.band().radius(),
-            lap.spatial_weights().to_vec(),
-            lap.temporal_weights().to_vec(),
-        )
+        Ok(ArapWeights {
+            first_frame,
+            ..ArapWeights::with_band(
+                seq.n_frames(),
+                seq.n_vertices(),
+                seq.connectivity().n_edges(),
+                lap.band().radius(),
+                lap.spatial_weights().to_vec(),
+                lap.temporal_weights().to_vec(),
+            )?
+        })
     }
 
     /// Weights from any source (e.g. another spatial dual) with temporal
@@ -92,6 +107,7 @@ impl ArapWeights {
             *w = w.max(0.0);
         }
         Ok(ArapWeights {
+            first_frame: 0,
             n_frames,
             n_vertices,
             n_edges,
@@ -101,9 +117,21 @@ impl ArapWeights {
         })
     }
 
-    /// Number of frames `K`.
+    /// Number of frames `K` (of the sequence, or of the range of frames
+    /// these weights cover).
     pub fn n_frames(&self) -> usize {
         self.n_frames
+    }
+
+    /// The sequence's number of these weights' frame 0 (0 unless they cover
+    /// only a range of frames).
+    pub fn first_frame(&self) -> usize {
+        self.first_frame
+    }
+
+    /// Whether they hold frames `first..=last` of the sequence.
+    pub(crate) fn covers(&self, first: usize, last: usize) -> bool {
+        first >= self.first_frame && last < self.first_frame + self.n_frames
     }
 
     /// Number of vertices `V`.
@@ -122,8 +150,23 @@ impl ArapWeights {
     }
 
     /// Clamped spatial weights of frame `k`, `E` entries.
+    ///
+    /// # Panics
+    /// If frame `k` is not covered.
     pub fn spatial(&self, k: usize) -> &[f64] {
+        let k = self.local(k, 0);
         &self.spatial[k * self.n_edges..(k + 1) * self.n_edges]
+    }
+
+    /// Index of frame `k` here, for an edge to frame `k + d`.
+    fn local(&self, k: usize, d: usize) -> usize {
+        assert!(
+            k >= self.first_frame && k + d < self.first_frame + self.n_frames,
+            "frames {k} and {k}+{d} out of range (the weights cover frames {}..{})",
+            self.first_frame,
+            self.first_frame + self.n_frames
+        );
+        k - self.first_frame
     }
 
     /// Temporal weights of the interval `k -> k+1`, `V` entries (`k < K-1`):
@@ -138,11 +181,7 @@ impl ArapWeights {
     /// # Panics
     /// If `d` is outside the band or `k + d >= K`.
     pub fn temporal_at(&self, d: usize, k: usize) -> &[f64] {
-        assert!(
-            k + d < self.n_frames,
-            "frames {k} and {k}+{d} out of range (K={})",
-            self.n_frames
-        );
+        let k = self.local(k, d);
         let start = self.band.offset_range(d).start + k * self.n_vertices;
         &self.temporal[start..start + self.n_vertices]
     }

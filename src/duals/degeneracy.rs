@@ -7,16 +7,20 @@ use crate::error::{Error, ErrorKind, Result};
 use crate::sequence::MeshSequence;
 
 /// The first zero-area triangle (naming triangle and frame), else the first
-/// collapsing one (naming triangle and interval).
-pub(super) fn reject_degeneracies(seq: &MeshSequence) -> Result<()> {
+/// collapsing one (naming triangle and interval); frames are numbered from
+/// `first_frame` (see [`super::DualOptions::first_frame`]).
+pub(super) fn reject_degeneracies(seq: &MeshSequence, first_frame: usize) -> Result<()> {
     let d = seq.degeneracies();
+    let first = first_frame as u32;
     if let Some(&(k, f)) = d.zero_area.first() {
+        let k = k + first;
         return Err(Error::new(
             ErrorKind::ZeroAreaTriangle,
             format!("triangle {f} has zero area in frame {k} (degenerate policy: fail)"),
         ));
     }
     if let Some(&(k, f)) = d.collapsing.first() {
+        let k = k + first;
         return Err(Error::new(
             ErrorKind::CollapsingTriangle,
             format!(

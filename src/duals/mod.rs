@@ -57,28 +57,24 @@ pub struct DualMeasures {
 }
 
 impl DualMeasures {
-    /// Computes all measures of `seq` with `opts` (validated by the caller).
+    /// Computes all measures of `seq` with `opts` (validated by the caller),
+    /// calling `progress(done, K-1)`, if given, after each chunk of frame
+    /// intervals integrated (see `assembly::interval_sums`); `false` cancels
+    /// ([`ErrorKind::Cancelled`](crate::error::ErrorKind::Cancelled)). The
+    /// measures do not depend on whether a callback is given.
     ///
     /// Errors: a degenerate triangle flagged in `seq` under
     /// [`DegeneratePolicy::Fail`] (naming triangle and frame or interval), or an
     /// adaptive integral that does not converge (naming triangle, interval and
     /// half interval; under [`DegeneratePolicy::Skip`] the triangle gets zero
     /// weight on that half interval instead).
-    pub(crate) fn new(seq: &MeshSequence, opts: &DualOptions) -> Result<Self> {
-        Self::with_progress(seq, opts, None)
-    }
-
-    /// [`new`](Self::new), calling `progress(done, K-1)` after each chunk of
-    /// frame intervals integrated (see `assembly::interval_sums`); `false`
-    /// cancels ([`ErrorKind::Cancelled`](crate::error::ErrorKind::Cancelled)).
-    /// The measures do not depend on whether a callback is given.
     pub(crate) fn with_progress(
         seq: &MeshSequence,
         opts: &DualOptions,
         progress: Option<&mut dyn FnMut(usize, usize) -> bool>,
     ) -> Result<Self> {
         if opts.degenerate == DegeneratePolicy::Fail {
-            reject_degeneracies(seq)?;
+            reject_degeneracies(seq, opts.first_frame)?;
         }
         // Every array here is K x V, K x E or (K-1) x F: allocated fallibly.
         let temporal_lengths = temporal_lengths(seq, opts.beta)?;
@@ -104,6 +100,24 @@ impl DualMeasures {
             temporal_weights,
             stats,
         })
+    }
+
+    /// The measures of the same sequence with every length `2^e` times
+    /// these ones' (computed at a smaller or larger scale): lengths and
+    /// weights times `2^e`, areas `2^2e`, masses `2^3e` (exact unless a
+    /// value leaves the normal range).
+    pub(crate) fn rescaled(mut self, e: i32) -> Self {
+        let scale = |x: &mut Vec<f64>, p: i32| {
+            x.par_iter_mut()
+                .for_each(|v| *v = crate::geometry::times_power_of_two(*v, p * e));
+        };
+        scale(&mut self.temporal_lengths, 1);
+        scale(&mut self.prism_lengths, 1);
+        scale(&mut self.mass, 3);
+        scale(&mut self.spatial_weights, 1);
+        scale(&mut self.temporal_duals, 2);
+        scale(&mut self.temporal_weights, 1);
+        self
     }
 
     /// `h[k][i]`, `(K-1) x V`: 4D length of the temporal edge `v[k][i] -> v[k+1][i]`.

@@ -27,4 +27,8 @@ pub(crate) struct DualOptions {
     pub quadrature: Quadrature,
     /// Degenerate triangles: fail or give them zero weight.
     pub degenerate: DegeneratePolicy,
+    /// Index in the caller's sequence of the measured sequence's frame 0
+    /// (non-zero when it is a range of frames of a longer one): messages
+    /// name frames and intervals by the caller's numbers.
+    pub first_frame: usize,
 }

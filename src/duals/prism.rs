@@ -70,6 +70,7 @@ pub(super) fn prism(
             Ok(h) => h,
             Err(_) if skip => HalfIntegrals::default(),
             Err((e, what)) => {
+                let k = k + opts.first_frame;
                 return Err(e.into_error(&format!(
                     "triangle {f}, interval {k} (frames {k}..{}), lambda in [{l0}, {l1}], {what}",
                     k + 1

@@ -126,12 +126,14 @@ pub(super) fn scaled(
 
 /// Refuses non-finite values: with valid input they arise only when `beta`
 /// is so extreme that `sqrt(beta)` or its inverse leaves the range of `f64`
-/// (e.g. a subnormal beta makes `L` overflow).
+/// (e.g. a subnormal beta makes `L` overflow). Frames are named from
+/// `first_frame`.
 pub(super) fn check_finite(
     name: &str,
     values: &[f64],
     pattern: &SparsityPattern,
     n_vertices: usize,
+    first_frame: usize,
     beta: f64,
 ) -> Result<()> {
     // A plain scan per chunk: rayon's `position_first` costs ~10x more per
@@ -157,7 +159,7 @@ pub(super) fn check_finite(
     Err(Error::invalid_argument(format!(
         "beta = {beta:e} is outside the range the operator can represent: {name} is not finite \
          at frame {} vertex {}",
-        row / n_vertices,
+        first_frame + row / n_vertices,
         row % n_vertices
     )))
 }

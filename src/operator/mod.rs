@@ -102,13 +102,15 @@ impl LaplacianOptions {
         self.weighting.validate()
     }
 
-    /// The options the dual measures depend on (beta resolved).
-    fn dual_options(&self) -> DualOptions {
+    /// The options the dual measures depend on (beta resolved), frames
+    /// named from `first_frame`.
+    fn dual_options(&self, first_frame: usize) -> DualOptions {
         DualOptions {
             beta: self.beta,
             spatial_dual: self.spatial_dual,
             quadrature: self.quadrature,
             degenerate: self.degenerate,
+            first_frame,
         }
     }
 }
@@ -190,6 +192,21 @@ pub struct Laplacian {
     stiffness: CsrMatrix,
     symmetric: CsrMatrix,
     unsymmetric: CsrMatrix,
+    /// Where `sequence` sits in the caller's and the scale it is measured at.
+    placement: Placement,
+}
+
+/// Where an assembled sequence sits in the caller's sequence, and the power
+/// of two its coordinates are measured at.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Placement {
+    /// Index of its frame 0 in the sequence it was cut from
+    /// ([`Laplacian::of_frames`]; 0 otherwise): errors name frames by it.
+    first_frame: usize,
+    /// The measures are computed on the coordinates times `2^-e` (and
+    /// `beta` times `2^-2e`), then scaled back exactly (see
+    /// [`scale_exponent`]); 0 for every model of ordinary size.
+    scale_exponent: i32,
 }
 
 impl Laplacian {
@@ -204,7 +221,37 @@ impl Laplacian {
     /// and `Delta_u` are then zero. The uniform weightings compute no
     /// geometric measure, so none of these geometric errors arises for them.
     pub fn new(seq: Arc<MeshSequence>, opts: &LaplacianOptions) -> Result<Laplacian> {
-        Self::build(seq, opts, None)
+        let placement = Placement {
+            first_frame: 0,
+            scale_exponent: scale_exponent(&seq),
+        };
+        Self::build(seq, opts, placement, None)
+    }
+
+    /// The operator of frames `first..=last` of `seq` alone
+    /// ([`MeshSequence::frames`]), its beta resolved on the whole of `seq`.
+    /// The prisms of those frames' intervals are integrated exactly as in
+    /// the whole sequence's operator, so every weight that depends only on
+    /// them — the temporal weights of the intervals, the spatial weights
+    /// and mass of frames `first+1..last` (and of `first` when it is 0,
+    /// `last` when it is `K-1`) — equals the whole operator's bit for bit.
+    /// Errors name frames by their index in `seq`.
+    pub(crate) fn of_frames(
+        seq: &MeshSequence,
+        first: usize,
+        last: usize,
+        opts: &LaplacianOptions,
+    ) -> Result<Laplacian> {
+        let opts = LaplacianOptions {
+            beta_relative: None,
+            ..opts.resolved(seq)?
+        };
+        let placement = Placement {
+            first_frame: first,
+            scale_exponent: scale_exponent(seq),
+        };
+        let part = Arc::new(seq.frames(first, last)?);
+        Self::build(part, &opts, placement, None)
     }
 
     /// [`new`](Self::new), reporting progress: `progress` is called on the
@@ -225,12 +272,17 @@ impl Laplacian {
         opts: &LaplacianOptions,
         progress: &mut dyn FnMut(LaplacianProgress) -> bool,
     ) -> Result<Laplacian> {
-        Self::build(seq, opts, Some(progress))
+        let placement = Placement {
+            first_frame: 0,
+            scale_exponent: scale_exponent(&seq),
+        };
+        Self::build(seq, opts, placement, Some(progress))
     }
 
     fn build(
         seq: Arc<MeshSequence>,
         opts: &LaplacianOptions,
+        placement: Placement,
         progress: LaplacianCallback,
     ) -> Result<Laplacian> {
         let opts = &opts.resolved(&seq)?;
@@ -238,7 +290,7 @@ impl Laplacian {
         let template = RowTemplate::new(seq.connectivity());
         let band = TemporalBand::new(seq.n_frames(), seq.n_vertices(), opts.weighting.radius())?;
         let pattern = space_time_pattern_from(&template, &band)?;
-        Self::assemble(seq, opts, template, band, pattern, progress)
+        Self::assemble(seq, opts, template, band, pattern, placement, progress)
     }
 
     /// The operator of the same sequence with other options, reusing this
@@ -260,6 +312,7 @@ impl Laplacian {
             self.template.clone(),
             band,
             pattern,
+            self.placement,
             None,
         )
     }
@@ -272,25 +325,31 @@ impl Laplacian {
         template: RowTemplate,
         band: TemporalBand,
         pattern: Arc<SparsityPattern>,
+        placement: Placement,
         mut progress: LaplacianCallback,
     ) -> Result<Laplacian> {
+        let first_frame = placement.first_frame;
         let weights = match opts.weighting {
             Weighting::Dec => {
                 let intervals = seq.n_frames() - 1;
                 report(&mut progress, LaplacianStage::Measures, 0, intervals)?;
-                let measures = match progress.as_deref_mut() {
-                    None => DualMeasures::new(&seq, &opts.dual_options())?,
-                    Some(cb) => {
-                        let mut go_on = |done, total| {
-                            cb(LaplacianProgress {
-                                stage: LaplacianStage::Measures,
-                                done,
-                                total,
-                            })
-                        };
-                        DualMeasures::with_progress(&seq, &opts.dual_options(), Some(&mut go_on))?
+                let mut go_on = progress.as_deref_mut().map(|cb| {
+                    move |done, total| {
+                        cb(LaplacianProgress {
+                            stage: LaplacianStage::Measures,
+                            done,
+                            total,
+                        })
                     }
-                };
+                });
+                let measures = measure(
+                    &seq,
+                    &opts.dual_options(first_frame),
+                    placement.scale_exponent,
+                    go_on
+                        .as_mut()
+                        .map(|f| f as &mut dyn FnMut(usize, usize) -> bool),
+                )?;
                 Weights::Dec(measures)
             }
             uniform => Weights::Uniform(UniformWeights::new(
@@ -322,7 +381,7 @@ impl Laplacian {
             ("L", &symmetric[..]),
             ("Delta_u", &unsymmetric[..]),
         ] {
-            check_finite(name, values, &pattern, n_vertices, opts.beta)?;
+            check_finite(name, values, &pattern, n_vertices, first_frame, opts.beta)?;
         }
         let spatial_pattern = Arc::new(template.spatial_pattern()?);
         let laplacian = Laplacian {
@@ -335,6 +394,7 @@ impl Laplacian {
             stiffness: CsrMatrix::new(pattern.clone(), stiffness)?,
             symmetric: CsrMatrix::new(pattern.clone(), symmetric)?,
             unsymmetric: CsrMatrix::new(pattern, unsymmetric)?,
+            placement,
         };
         report(&mut progress, LaplacianStage::Matrices, 1, 1)?;
         Ok(laplacian)
@@ -486,6 +546,58 @@ impl Laplacian {
             })
             .collect()
     }
+}
+
+/// Models whose frame 0 has a mean edge length inside `2^-SCALE_RANGE ..=
+/// 2^SCALE_RANGE` are measured as they are; others at a power-of-two scale.
+const SCALE_RANGE: i32 = 64;
+
+/// The exponent `e` at which `seq` is measured: 0 when the mean edge length
+/// `l` of its frame 0 lies in `2^-64 ..= 2^64` (every model of ordinary size:
+/// their bits do not change), else `l` rounded to a power of two `2^e`. The
+/// time integrands hold squared areas, fourth powers of the lengths: beyond
+/// about `1e±75` they leave the range of `f64` and the quadrature fails.
+/// Scaling the coordinates by `2^-e` and `beta` by `2^-2e` scales every
+/// length by exactly `2^-e`, so the measures come back exactly by powers of
+/// two (lengths and weights `2^e`, areas `2^2e`, masses `2^3e`).
+fn scale_exponent(seq: &MeshSequence) -> i32 {
+    let p = seq.frame(0);
+    let edges = seq.connectivity().edges();
+    let total: f64 = edges
+        .iter()
+        .map(|&[i, j]| crate::geometry::norm(crate::geometry::sub(p[i as usize], p[j as usize])))
+        .sum();
+    let l = total / edges.len() as f64;
+    if !(l.is_finite() && l > 0.0) {
+        return 0;
+    }
+    let e = l.log2().round() as i32;
+    if e.abs() <= SCALE_RANGE { 0 } else { e }
+}
+
+/// The dual measures of `seq`, computed at the scale `2^-scale_exponent`
+/// and scaled back (see [`scale_exponent`]).
+fn measure(
+    seq: &MeshSequence,
+    opts: &DualOptions,
+    scale_exponent: i32,
+    progress: Option<&mut dyn FnMut(usize, usize) -> bool>,
+) -> Result<DualMeasures> {
+    if scale_exponent == 0 {
+        return DualMeasures::with_progress(seq, opts, progress);
+    }
+    let scaled = seq.scaled_by_power_of_two(-scale_exponent)?;
+    let beta = crate::geometry::times_power_of_two(opts.beta, -2 * scale_exponent);
+    if !(beta.is_finite() && beta > 0.0) {
+        return Err(Error::invalid_argument(format!(
+            "beta = {:e} is outside the range the operator can represent for a model of this \
+             size (mean edge length about 2^{scale_exponent}: beta / 2^{} is {beta:e})",
+            opts.beta,
+            2 * scale_exponent
+        )));
+    }
+    let opts = DualOptions { beta, ..*opts };
+    Ok(DualMeasures::with_progress(&scaled, &opts, progress)?.rescaled(scale_exponent))
 }
 
 /// `beta`, or `relative (l / dt)^2` of `seq` when `relative` is given (see

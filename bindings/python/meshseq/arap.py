@@ -57,8 +57,10 @@ class ArapSession(Handle):
     (``kappa`` 0: automatic; ``tolerance`` 0: 1e-3 of the bounding-box
     diagonal; ``objective_tolerance`` 0: the library's default 1e-5, negative:
     that rule off; ``beta_relative`` r > 0: beta = r (mean edge / mean frame
-    interval)^2; ``anderson``: history of the Anderson acceleration, 0 off). Region of interest: all vertices; window: all frames; no key
-    frames. One thread at a time.
+    interval)^2; ``anderson``: history of the Anderson acceleration, 0 off).
+    Region of interest: all vertices; window: all frames; no key frames. The
+    operator is assembled by the first :meth:`deform`, for the frames the
+    window touches only (``k0-1 .. k1+1``). One thread at a time.
     """
 
     def __init__(self, sequence, beta=1.0, kappa=0.0, tolerance=0.0, max_iterations=50,

@@ -223,3 +223,75 @@ fn what_the_header_calls_invalid_is_refused_and_changes_nothing() {
     meshseq_arap_free(session);
     meshseq_sequence_free(seq);
 }
+
+/// The 3x3 grid over two frames with every coordinate times `s`.
+fn scaled_grid(s: f64) -> *mut meshseq_sequence {
+    let mut tris = Vec::new();
+    for j in 0..2u32 {
+        for i in 0..2u32 {
+            let a = 3 * j + i;
+            tris.extend([a, a + 1, a + 4, a, a + 4, a + 3]);
+        }
+    }
+    let pos: Vec<f64> = (0..2)
+        .flat_map(|k| (0..9).flat_map(move |v| [(v % 3) as f64, (v / 3) as f64, 0.1 * k as f64]))
+        .map(|x| x * s)
+        .collect();
+    let mut out = ptr::null_mut();
+    let status = meshseq_sequence_new_f64(
+        9,
+        8,
+        2,
+        tris.as_ptr(),
+        pos.as_ptr(),
+        ptr::null(),
+        ptr::null(),
+        &mut out,
+    );
+    assert_eq!(status, MESHSEQ_OK, "{s:e}: {}", last_message());
+    out
+}
+
+#[test]
+fn models_scaled_by_1e100_or_1e_minus_100_get_an_operator() {
+    use crate::laplacian::*;
+    let mass = |s: f64, beta: f64| {
+        let seq = scaled_grid(s);
+        let opts = meshseq_laplacian_options {
+            beta,
+            ..Default::default()
+        };
+        let mut lap = ptr::null_mut();
+        let status = meshseq_laplacian_new(seq, &opts, &mut lap);
+        assert_eq!(
+            status,
+            MESHSEQ_OK,
+            "scale {s:e}, beta {beta:e}: {}",
+            last_message()
+        );
+        let mut m = vec![f64::NAN; 18];
+        assert_eq!(
+            meshseq_laplacian_mass(lap, m.as_mut_ptr(), m.len()),
+            MESHSEQ_OK
+        );
+        meshseq_laplacian_free(lap);
+        meshseq_sequence_free(seq);
+        m
+    };
+    let unit = mass(1.0, 1.0);
+    for s in [1e-100, 1e100] {
+        // beta scaled with the lengths: the same space-time shape, the mass a
+        // volume (s^3 times the unit grid's).
+        for (a, b) in mass(s, s * s).iter().zip(&unit) {
+            assert!(
+                (a / (s * s * s) - b).abs() <= 1e-12 * b,
+                "{s:e}: mass {a:e} vs {b:e}"
+            );
+        }
+        // beta 1: finite and positive.
+        assert!(
+            mass(s, 1.0).iter().all(|m| m.is_finite() && *m > 0.0),
+            "{s:e}, beta 1"
+        );
+    }
+}

@@ -189,11 +189,20 @@ fn in_a_process_with_a_capped_address_space() {
     assert_oom(s, "meshseq_laplacian_new");
     assert!(l_out.is_null());
 
-    // A session on it builds the same operator.
+    // A session on it builds the same operator for its whole window, at
+    // its first deform; a window of 4 frames needs the operator of 5 only.
     let mut a_out = ptr::null_mut();
     let s = meshseq_arap_new(long_seq, ptr::null(), &mut a_out);
-    assert_oom(s, "meshseq_arap_new");
-    assert!(a_out.is_null());
+    assert_eq!(s, MESHSEQ_OK, "meshseq_arap_new: {}", last_message());
+    let held = [0.0f64, 0.0, 0.1];
+    let s = meshseq_arap_add_key_frame_handles(a_out, 1, [0u32].as_ptr(), held.as_ptr(), 1);
+    assert_eq!(s, MESHSEQ_OK, "{}", last_message());
+    let s = meshseq_arap_deform(a_out, None, ptr::null_mut(), ptr::null_mut());
+    assert_oom(s, "meshseq_arap_deform");
+    assert_eq!(meshseq_arap_set_window(a_out, 0, 3), MESHSEQ_OK);
+    let s = meshseq_arap_deform(a_out, None, ptr::null_mut(), ptr::null_mut());
+    assert_eq!(s, MESHSEQ_OK, "a 4-frame window: {}", last_message());
+    meshseq_arap_free(a_out);
 
     // Impossible sizes are refused before any allocation.
     let s = meshseq_factor_solve_into(factor, rhs.as_ptr(), out.as_mut_ptr(), usize::MAX / 2);
