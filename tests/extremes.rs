@@ -560,3 +560,68 @@ fn a_vertex_whose_triangles_are_all_skipped_has_zero_mass_and_a_named_factor_err
     // ARAP on it: a result or a named error, never NaN.
     let _ = arap_edit(&seq, 1.0, 2, 0.1);
 }
+
+/// The moving bar with every coordinate times `s` (and `beta` times `s^2`:
+/// the same space-time geometry, every length times `s`).
+fn scaled_operator(s: f64, scale_beta: bool) -> meshseq::Result<Laplacian> {
+    let clean = small_bar().bending_sequence(3, 0.8).unwrap();
+    let p = clean.positions().iter().map(|q| q.map(|x| x * s)).collect();
+    let seq = clean.with_positions(p, Default::default())?;
+    let opts = LaplacianOptions {
+        beta: if scale_beta { s * s } else { 1.0 },
+        ..LaplacianOptions::default()
+    };
+    Laplacian::new(Arc::new(seq), &opts)
+}
+
+#[test]
+fn models_scaled_by_1e100_and_1e_minus_100_get_the_scaled_operator() {
+    let unit = scaled_operator(1.0, true).unwrap();
+    // Powers of two: the same operator, every measure scaled exactly (the
+    // weights as a length, the mass as a volume).
+    for e in [-332, -80, 80, 332] {
+        let s = 2f64.powi(e);
+        let lap = scaled_operator(s, true).unwrap_or_else(|err| panic!("2^{e}: {err}"));
+        let exact_w = unit.stiffness().values().iter().map(|w| w * s);
+        assert!(
+            lap.stiffness()
+                .values()
+                .iter()
+                .zip(exact_w)
+                .all(|(a, b)| *a == b),
+            "2^{e}: W is not 2^{e} W"
+        );
+        assert!(
+            lap.mass()
+                .iter()
+                .zip(unit.mass())
+                .all(|(a, b)| *a == b * s * s * s),
+            "2^{e}: M is not 2^{} M",
+            3 * e
+        );
+    }
+    // Not powers of two: the same up to rounding; with beta left at 1 (time
+    // is then negligible or dominant): finite.
+    for s in [1e-100, 1e100] {
+        let lap = scaled_operator(s, true).unwrap_or_else(|err| panic!("{s:e}: {err}"));
+        let worst = lap
+            .stiffness()
+            .values()
+            .iter()
+            .zip(unit.stiffness().values())
+            .map(|(a, b)| (a / s - b).abs())
+            .fold(0.0, f64::max);
+        let scale = unit
+            .stiffness()
+            .values()
+            .iter()
+            .fold(0.0f64, |m, w| m.max(w.abs()));
+        assert!(
+            worst <= 1e-12 * scale,
+            "{s:e}: W differs by {:e}",
+            worst / scale
+        );
+        let lap = scaled_operator(s, false).unwrap_or_else(|err| panic!("{s:e}, beta 1: {err}"));
+        assert!(all_finite(&lap), "{s:e}, beta 1: not finite");
+    }
+}
