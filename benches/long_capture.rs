@@ -22,6 +22,8 @@
 //! `MESHSEQ_LONG_CAPTURE_CASE`), so that the peak memory is that case's:
 //! the peak is reset (`/proc/self/clear_refs`) once the sequence is loaded.
 //! Medians over the runs; the whole-operator case on 600 frames runs once.
+//! `cargo bench --bench long_capture -- 0,2` runs only the cases listed
+//! (numbered from 0 in the order printed).
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -229,10 +231,15 @@ fn main() {
     let exe = std::env::current_exe().expect("the bench's own path");
     println!("nproc {}, load average at start: {}", num_cpus(), load());
     let mut rows = vec![None; CASES.len()];
-    let only: Option<Vec<usize>> = std::env::args()
-        .nth(1)
-        .filter(|a| !a.starts_with('-'))
-        .map(|a| a.split(',').map(|i| i.parse().expect("case numbers")).collect());
+    let only: Option<Vec<usize>> =
+        std::env::args()
+            .nth(1)
+            .filter(|a| !a.starts_with('-'))
+            .map(|a| {
+                a.split(',')
+                    .map(|i| i.parse().expect("case numbers"))
+                    .collect()
+            });
     for (i, case) in CASES.iter().enumerate() {
         if only.as_ref().is_some_and(|o| !o.contains(&i)) {
             continue;
