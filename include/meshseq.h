@@ -72,6 +72,30 @@
 
 
 /**
+ * meshseq_arap_setup_progress.stage: the time integrals of the window's operator, counted in
+ * frame intervals.
+ */
+#define MESHSEQ_SETUP_MEASURES 0
+
+/**
+ * meshseq_arap_setup_progress.stage: the window operator's matrices (`total` = 1).
+ */
+#define MESHSEQ_SETUP_MATRICES 1
+
+/**
+ * meshseq_arap_setup_progress.stage: a factorisation's ordering and symbolic analysis
+ * (`total` = 2).
+ */
+#define MESHSEQ_SETUP_ANALYSIS 2
+
+/**
+ * meshseq_arap_setup_progress.stage: a factorisation's numeric stage (supernodes, or 1).
+ */
+#define MESHSEQ_SETUP_NUMERIC 3
+
+
+
+/**
  * METIS nested dissection of the system's graph (default).
  */
 #define MESHSEQ_ORDERING_METIS 0
@@ -452,6 +476,40 @@ typedef struct meshseq_arap_stats {
      */
     size_t anderson_rejected;
 } meshseq_arap_stats;
+
+/**
+ * Passed to the set-up callback of meshseq_arap_deform_with_setup(); the pointer is valid
+ * during the callback only.
+ */
+typedef struct meshseq_arap_setup_progress {
+    /**
+     * MESHSEQ_SETUP_MEASURES, MESHSEQ_SETUP_MATRICES, MESHSEQ_SETUP_ANALYSIS or
+     * MESHSEQ_SETUP_NUMERIC.
+     */
+    uint32_t stage;
+    /**
+     * The handle key frame whose static system is factorised, or MESHSEQ_NO_KEY_FRAME for the
+     * window's operator and the space-time system.
+     */
+    size_t key_frame;
+    /**
+     * Units of the stage done (0 at its first report).
+     */
+    size_t done;
+    /**
+     * Units of the stage in all.
+     */
+    size_t total;
+} meshseq_arap_setup_progress;
+
+/**
+ * Set-up callback: return 0 to go on, any other value to cancel (the call then returns
+ * MESHSEQ_ERR_CANCELLED naming the stage, and the session keeps its previous result). Called
+ * sequentially, on the calling thread or one of the library's worker threads; it must not
+ * unwind (no C++ throw).
+ */
+typedef int32_t (*meshseq_setup_progress_fn)(void *user_data,
+                                             const struct meshseq_arap_setup_progress *progress);
 
 /**
  * Options of meshseq_factor_new(). Initialise with meshseq_factor_options_default().
@@ -1351,7 +1409,8 @@ meshseq_status meshseq_arap_reset(struct meshseq_arap *session);
  * the frames the window touches, for a session from meshseq_arap_new(), when
  * the weights held do not cover them), then local/global iterations until
  * the tolerance or the iteration limit (reaching the limit is not an error:
- * `stats->converged` is then 0). At least one key frame is needed.
+ * `stats->converged` is then 0). At least one key frame is needed. The set-up
+ * (assembly, factorisations) is reported only by meshseq_arap_deform_with_setup().
  *
  * @param session   The session (changed: its result, history and cached factorisation; one thread
  *                  at a time). Must not be NULL. On failure its result and history are unchanged.
@@ -1380,6 +1439,31 @@ meshseq_status meshseq_arap_deform(struct meshseq_arap *session,
                                    meshseq_progress_fn progress,
                                    void *user_data,
                                    struct meshseq_arap_stats *stats);
+
+/**
+ * meshseq_arap_deform(), also reporting its set-up to `setup_progress`: the assembly of the
+ * window's operator (MESHSEQ_SETUP_MEASURES per frame interval, then MESHSEQ_SETUP_MATRICES),
+ * the factorisation of the space-time system (MESHSEQ_SETUP_ANALYSIS, MESHSEQ_SETUP_NUMERIC;
+ * key_frame = MESHSEQ_NO_KEY_FRAME), then of each handle key frame's static system that cannot
+ * be reused (key_frame = its frame); each stage first with done = 0. Only work this call does is
+ * reported: nothing when everything is reused. The result is the same with or without it.
+ *
+ * @param session        As for meshseq_arap_deform().
+ * @param progress       As for meshseq_arap_deform() (or NULL).
+ * @param setup_progress Called as described above, sequentially, on the calling thread or one of
+ *                       the library's worker threads; return non-zero to cancel (the call returns
+ *                       MESHSEQ_ERR_CANCELLED naming the stage; the result is kept and the next
+ *                       deform redoes the cancelled set-up). Calls it makes on this session return
+ *                       MESHSEQ_ERR_BUSY. Must not unwind. May be NULL.
+ * @param user_data      Passed to both callbacks as is; never dereferenced. May be NULL.
+ * @param stats          As for meshseq_arap_deform().
+ * @return As meshseq_arap_deform().
+ */
+meshseq_status meshseq_arap_deform_with_setup(struct meshseq_arap *session,
+                                              meshseq_progress_fn progress,
+                                              meshseq_setup_progress_fn setup_progress,
+                                              void *user_data,
+                                              struct meshseq_arap_stats *stats);
 
 /**
  * Copies the energy and penalised objective after each global step of the

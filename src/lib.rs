@@ -122,7 +122,8 @@ pub use arap::{
     ArapOptions, ArapSession, ArapStats, ArapWeights, DEFAULT_ANDERSON_HISTORY,
     DEFAULT_KAPPA_SCALE, DEFAULT_MAX_ITERATIONS, DEFAULT_OBJECTIVE_TOLERANCE,
     DEFAULT_RELATIVE_TOLERANCE, DEFAULT_SR_ALPHA, FrameEditOptions, FrameEditor, KeyFrame,
-    KeyFrameMethod, MAX_ANDERSON_HISTORY, Progress, StopReason, TimeMode,
+    KeyFrameMethod, MAX_ANDERSON_HISTORY, Progress, SetupProgress, SetupStage, StopReason,
+    TimeMode,
 };
 pub use connectivity::{Connectivity, NO_TRIANGLE};
 pub use duals::{DualMeasures, QuadratureStats, SpatialDual};

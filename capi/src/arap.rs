@@ -13,7 +13,7 @@ use crate::user_data::UserData;
 use meshseq::geometry::Vec3;
 use meshseq::{
     ArapOptions, ArapSession, ArapStats, DEFAULT_MAX_ITERATIONS, KeyFrame, KeyFrameMethod,
-    Progress, StopReason, TimeMode,
+    Progress, SetupProgress, SetupStage, StopReason, TimeMode,
 };
 
 /// The time coordinate is solved with the others, then discarded (default, the paper's).
@@ -202,6 +202,47 @@ pub struct meshseq_arap_progress {
 /// one of the library's worker threads, and must not unwind (no C++ throw).
 pub type meshseq_progress_fn = Option<
     unsafe extern "C" fn(user_data: *mut c_void, progress: *const meshseq_arap_progress) -> i32,
+>;
+
+/// meshseq_arap_setup_progress.stage: the time integrals of the window's operator, counted in
+/// frame intervals.
+pub const MESHSEQ_SETUP_MEASURES: u32 = 0;
+/// meshseq_arap_setup_progress.stage: the window operator's matrices (`total` = 1).
+pub const MESHSEQ_SETUP_MATRICES: u32 = 1;
+/// meshseq_arap_setup_progress.stage: a factorisation's ordering and symbolic analysis
+/// (`total` = 2).
+pub const MESHSEQ_SETUP_ANALYSIS: u32 = 2;
+/// meshseq_arap_setup_progress.stage: a factorisation's numeric stage (supernodes, or 1).
+pub const MESHSEQ_SETUP_NUMERIC: u32 = 3;
+/// meshseq_arap_setup_progress.key_frame for the window's operator and space-time system.
+pub const MESHSEQ_NO_KEY_FRAME: usize = usize::MAX;
+
+/// Passed to the set-up callback of meshseq_arap_deform_with_setup(); the pointer is valid
+/// during the callback only.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct meshseq_arap_setup_progress {
+    /// MESHSEQ_SETUP_MEASURES, MESHSEQ_SETUP_MATRICES, MESHSEQ_SETUP_ANALYSIS or
+    /// MESHSEQ_SETUP_NUMERIC.
+    pub stage: u32,
+    /// The handle key frame whose static system is factorised, or MESHSEQ_NO_KEY_FRAME for the
+    /// window's operator and the space-time system.
+    pub key_frame: usize,
+    /// Units of the stage done (0 at its first report).
+    pub done: usize,
+    /// Units of the stage in all.
+    pub total: usize,
+}
+
+/// Set-up callback: return 0 to go on, any other value to cancel (the call then returns
+/// MESHSEQ_ERR_CANCELLED naming the stage, and the session keeps its previous result). Called
+/// sequentially, on the calling thread or one of the library's worker threads; it must not
+/// unwind (no C++ throw).
+pub type meshseq_setup_progress_fn = Option<
+    unsafe extern "C" fn(
+        user_data: *mut c_void,
+        progress: *const meshseq_arap_setup_progress,
+    ) -> i32,
 >;
 
 /// What meshseq_arap_deform() or a static deform (meshseq_arap_static_deform_f64()) did.
@@ -689,7 +730,8 @@ fn stats_out(st: &ArapStats, struct_size: usize) -> meshseq_arap_stats {
 /// the frames the window touches, for a session from meshseq_arap_new(), when
 /// the weights held do not cover them), then local/global iterations until
 /// the tolerance or the iteration limit (reaching the limit is not an error:
-/// `stats->converged` is then 0). At least one key frame is needed.
+/// `stats->converged` is then 0). At least one key frame is needed. The set-up
+/// (assembly, factorisations) is reported only by meshseq_arap_deform_with_setup().
 ///
 /// @param session   The session (changed: its result, history and cached factorisation; one thread
 ///                  at a time). Must not be NULL. On failure its result and history are unchanged.
@@ -720,7 +762,60 @@ pub extern "C" fn meshseq_arap_deform(
     user_data: *mut c_void,
     stats: *mut meshseq_arap_stats,
 ) -> meshseq_status {
-    call_on_mut("meshseq_arap_deform", session, |s| {
+    deform(
+        "meshseq_arap_deform",
+        session,
+        progress,
+        None,
+        user_data,
+        stats,
+    )
+}
+
+/// meshseq_arap_deform(), also reporting its set-up to `setup_progress`: the assembly of the
+/// window's operator (MESHSEQ_SETUP_MEASURES per frame interval, then MESHSEQ_SETUP_MATRICES),
+/// the factorisation of the space-time system (MESHSEQ_SETUP_ANALYSIS, MESHSEQ_SETUP_NUMERIC;
+/// key_frame = MESHSEQ_NO_KEY_FRAME), then of each handle key frame's static system that cannot
+/// be reused (key_frame = its frame); each stage first with done = 0. Only work this call does is
+/// reported: nothing when everything is reused. The result is the same with or without it.
+///
+/// @param session        As for meshseq_arap_deform().
+/// @param progress       As for meshseq_arap_deform() (or NULL).
+/// @param setup_progress Called as described above, sequentially, on the calling thread or one of
+///                       the library's worker threads; return non-zero to cancel (the call returns
+///                       MESHSEQ_ERR_CANCELLED naming the stage; the result is kept and the next
+///                       deform redoes the cancelled set-up). Calls it makes on this session return
+///                       MESHSEQ_ERR_BUSY. Must not unwind. May be NULL.
+/// @param user_data      Passed to both callbacks as is; never dereferenced. May be NULL.
+/// @param stats          As for meshseq_arap_deform().
+/// @return As meshseq_arap_deform().
+#[unsafe(no_mangle)]
+pub extern "C" fn meshseq_arap_deform_with_setup(
+    session: *mut meshseq_arap,
+    progress: meshseq_progress_fn,
+    setup_progress: meshseq_setup_progress_fn,
+    user_data: *mut c_void,
+    stats: *mut meshseq_arap_stats,
+) -> meshseq_status {
+    deform(
+        "meshseq_arap_deform_with_setup",
+        session,
+        progress,
+        setup_progress,
+        user_data,
+        stats,
+    )
+}
+
+fn deform(
+    name: &'static str,
+    session: *mut meshseq_arap,
+    progress: meshseq_progress_fn,
+    setup_progress: meshseq_setup_progress_fn,
+    user_data: *mut c_void,
+    stats: *mut meshseq_arap_stats,
+) -> meshseq_status {
+    call_on_mut(name, session, |s| {
         let struct_size = raw::output_size(stats, "stats")?;
         if s.session.key_frames().is_empty() {
             return Err(Error::invalid_argument(
@@ -740,10 +835,31 @@ pub extern "C" fn meshseq_arap_deform(
             // pointer to a live struct, as documented.
             unsafe { f(user.get(), &c) == 0 }
         };
+        let mut forward_setup = move |p: SetupProgress| -> bool {
+            let Some(f) = setup_progress else { return true };
+            let c = meshseq_arap_setup_progress {
+                stage: match p.stage {
+                    SetupStage::Measures => MESHSEQ_SETUP_MEASURES,
+                    SetupStage::Matrices => MESHSEQ_SETUP_MATRICES,
+                    SetupStage::Analysis => MESHSEQ_SETUP_ANALYSIS,
+                    SetupStage::Numeric => MESHSEQ_SETUP_NUMERIC,
+                },
+                key_frame: p.key_frame.unwrap_or(MESHSEQ_NO_KEY_FRAME),
+                done: p.done,
+                total: p.total,
+            };
+            // SAFETY: the caller's callback, called with its own user_data and a
+            // pointer to a live struct, as documented.
+            unsafe { f(user.get(), &c) == 0 }
+        };
         let session = &mut s.session;
         let result = crate::threads::install(move || {
             let cb: Option<&mut dyn FnMut(Progress) -> bool> = Some(&mut forward);
-            session.deform(cb)
+            let setup: Option<&mut dyn FnMut(SetupProgress) -> bool> = match setup_progress {
+                Some(_) => Some(&mut forward_setup),
+                None => None,
+            };
+            session.deform_with_setup(cb, setup)
         })?;
         let out = stats_out(&result, struct_size);
         s.last = Some(result);

@@ -24,6 +24,7 @@ use super::rotation_smoothness::RotationSmoothness;
 use super::solver::{Iterate, Prepared, SolveInput, solve};
 use crate::connectivity::Connectivity;
 use crate::error::{Error, ErrorKind, Result};
+use crate::factor::FactorProgress;
 use crate::geometry::{self, Vec3};
 
 /// How a key frame given as handles is edited.
@@ -155,6 +156,20 @@ impl FrameEditor {
         handles: &[u32],
         options: &FrameEditOptions,
     ) -> Result<FrameEditor> {
+        Self::with_progress(conn, rest, roi, handles, options, None)
+    }
+
+    /// [`new`](Self::new), reporting its factorisation to `progress` (see
+    /// [`Factor::new_with_progress`](crate::Factor::new_with_progress));
+    /// `false` cancels ([`ErrorKind::Cancelled`]).
+    pub(crate) fn with_progress(
+        conn: &Arc<Connectivity>,
+        rest: &[Vec3],
+        roi: Option<&[u32]>,
+        handles: &[u32],
+        options: &FrameEditOptions,
+        progress: Option<&mut dyn FnMut(FactorProgress) -> bool>,
+    ) -> Result<FrameEditor> {
         if rest.len() != conn.n_vertices() {
             return Err(Error::new(
                 ErrorKind::DimensionMismatch,
@@ -195,7 +210,7 @@ impl FrameEditor {
             None => default_kappa(mean_diagonal(conn, &weights, &region), "region of interest")?,
         };
         let describe = |r: usize| format!("vertex {}", region.vertices[r]);
-        let prepared = Prepared::new(graph, anchors, kappa, None, &describe)
+        let prepared = Prepared::new(graph, anchors, kappa, None, &describe, progress)
             .map_err(|e| name_kappa(e, kappa, options.kappa.is_none()))?;
         let tolerance = options.tolerance.unwrap_or_else(|| {
             let (lo, hi) = geometry::bounding_box(rest);

@@ -38,6 +38,6 @@ pub use defaults::{
 #[cfg(feature = "bench-internals")]
 pub use keyframe::cotangent_weights;
 pub use keyframe::{FrameEditOptions, FrameEditor, KeyFrameMethod};
-pub use progress::{ArapStats, Progress, StopReason};
+pub use progress::{ArapStats, Progress, SetupProgress, SetupStage, StopReason};
 pub use session::{ArapOptions, ArapSession, KeyFrame, TimeMode};
 pub use weights::ArapWeights;

@@ -20,6 +20,39 @@ pub struct Progress {
     pub max_change: f64,
 }
 
+/// A stage of a deform's set-up, the work before its iterations (reported by
+/// [`ArapSession::deform_with_setup`](crate::ArapSession::deform_with_setup)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SetupStage {
+    /// The time integrals of the window's operator, counted in frame
+    /// intervals ([`LaplacianStage::Measures`](crate::LaplacianStage::Measures)).
+    Measures,
+    /// Its matrices (`total = 1`; [`LaplacianStage::Matrices`](crate::LaplacianStage::Matrices)).
+    Matrices,
+    /// A factorisation's ordering and symbolic analysis
+    /// ([`FactorStage::Analysis`](crate::FactorStage::Analysis)).
+    Analysis,
+    /// A factorisation's numeric stage ([`FactorStage::Numeric`](crate::FactorStage::Numeric)).
+    Numeric,
+}
+
+/// Reported to the set-up callback of
+/// [`ArapSession::deform_with_setup`](crate::ArapSession::deform_with_setup):
+/// first with `done = 0` of each stage, then as it advances, up to
+/// `done = total`. Returning `false` cancels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SetupProgress {
+    /// The stage running.
+    pub stage: SetupStage,
+    /// The handle key frame whose static system is factorised, or `None`
+    /// for the window's operator and its space-time system.
+    pub key_frame: Option<usize>,
+    /// Units of the stage done.
+    pub done: usize,
+    /// Units of the stage in all.
+    pub total: usize,
+}
+
 /// Which rule ended an iteration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum StopReason {

@@ -23,13 +23,16 @@ use super::defaults::{
 };
 use super::graph::Graph;
 use super::keyframe::{FrameEditOptions, FrameEditor, KeyFrameMethod, check_tolerance};
-use super::progress::{ArapStats, Progress};
+use super::progress::{ArapStats, Progress, SetupProgress, SetupStage};
 use super::region::Region;
 use super::solver::{Iterate, Prepared, SolveInput, solve};
 use super::weights::ArapWeights;
 use crate::error::{Error, ErrorKind, Result, try_vec};
+use crate::factor::{FactorProgress, FactorStage};
 use crate::geometry::Vec3;
-use crate::operator::{Laplacian, LaplacianOptions, resolve_beta};
+use crate::operator::{
+    Laplacian, LaplacianOptions, LaplacianProgress, LaplacianStage, resolve_beta,
+};
 use crate::sequence::MeshSequence;
 use crate::weighting::Weighting;
 
@@ -327,7 +330,11 @@ impl ArapSession {
 
     /// The weights of frames `k0-R ..= k1+R` (where they exist), assembling
     /// them if the ones held do not cover these frames; the seconds spent.
-    fn weights_for(&mut self, (k0, k1): (usize, usize)) -> Result<f64> {
+    fn weights_for(
+        &mut self,
+        (k0, k1): (usize, usize),
+        setup: &mut Option<&mut dyn FnMut(SetupProgress) -> bool>,
+    ) -> Result<f64> {
         let radius = self.options.weighting.radius();
         let (first, last) = (
             k0.saturating_sub(radius),
@@ -345,7 +352,28 @@ impl ArapSession {
         let start = Instant::now();
         // Free the old weights first: the new ones may be as large.
         self.weights = None;
-        let lap = Laplacian::of_frames(&self.seq, first, last, assembly)?;
+        let mut forward = setup.as_deref_mut().map(|cb| {
+            move |p: LaplacianProgress| {
+                cb(SetupProgress {
+                    stage: match p.stage {
+                        LaplacianStage::Measures => SetupStage::Measures,
+                        LaplacianStage::Matrices => SetupStage::Matrices,
+                    },
+                    key_frame: None,
+                    done: p.done,
+                    total: p.total,
+                })
+            }
+        });
+        let lap = Laplacian::of_frames(
+            &self.seq,
+            first,
+            last,
+            assembly,
+            forward
+                .as_mut()
+                .map(|f| f as &mut dyn FnMut(LaplacianProgress) -> bool),
+        )?;
         self.weights = Some(ArapWeights::from_laplacian_at(&lap, first)?);
         Ok(start.elapsed().as_secs_f64())
     }
@@ -535,20 +563,40 @@ impl ArapSession {
     /// ([`ErrorKind::Unanchored`]), factorisation failures.
     pub fn deform(
         &mut self,
+        progress: Option<&mut dyn FnMut(Progress) -> bool>,
+    ) -> Result<ArapStats> {
+        self.deform_with_setup(progress, None)
+    }
+
+    /// [`deform`](Self::deform), also reporting its set-up to `setup`: the
+    /// assembly of the window's operator ([`SetupStage::Measures`] per frame
+    /// interval, then [`SetupStage::Matrices`]) and the factorisation of the
+    /// space-time system ([`SetupStage::Analysis`], [`SetupStage::Numeric`];
+    /// `key_frame: None`), then of each handle key frame's static system
+    /// whose cached one cannot be reused (`key_frame: Some(frame)`), each
+    /// stage first with `done = 0`. Only the work this deform does is
+    /// reported: nothing when everything is reused. Returning `false`
+    /// cancels with [`ErrorKind::Cancelled`] naming the stage; the result
+    /// is kept and the session stays usable (the next deform redoes the
+    /// cancelled set-up). The result does not depend on whether `setup` is
+    /// given.
+    pub fn deform_with_setup(
+        &mut self,
         mut progress: Option<&mut dyn FnMut(Progress) -> bool>,
+        mut setup: Option<&mut dyn FnMut(SetupProgress) -> bool>,
     ) -> Result<ArapStats> {
         let key = self.system_key();
         let mut factor_seconds = 0.0;
         if self.system.as_ref().is_none_or(|s| s.key != key) {
             self.system = None;
-            let assembly_seconds = self.weights_for(key.window)?;
-            let system = self.build_system(key)?;
+            let assembly_seconds = self.weights_for(key.window, &mut setup)?;
+            let system = self.build_system(key, &mut setup)?;
             factor_seconds = assembly_seconds + system.prepared.factor_seconds;
             self.system = Some(system);
         }
         let start = Instant::now();
         let (key_targets, key_ends, key_frame_iterations, key_frame_factor_seconds) =
-            self.key_frame_targets(reborrow(&mut progress))?;
+            self.key_frame_targets(reborrow(&mut progress), &mut setup)?;
         let key_frame_seconds = start.elapsed().as_secs_f64();
         let Some(system) = self.system.as_ref() else {
             return Err(Error::new(ErrorKind::Internal, "ARAP system missing"));
@@ -659,7 +707,11 @@ impl ArapSession {
     }
 
     /// Graph over ROI x window, anchors, kappa, factorisation.
-    fn build_system(&self, key: SystemKey) -> Result<System> {
+    fn build_system(
+        &self,
+        key: SystemKey,
+        setup: &mut Option<&mut dyn FnMut(SetupProgress) -> bool>,
+    ) -> Result<System> {
         let conn = self.seq.connectivity();
         let region = Region::new(conn, key.roi.as_deref())?;
         let (k0, k1) = key.window;
@@ -704,8 +756,18 @@ impl ArapSession {
         };
         let describe =
             |u: usize| format!("frame {} vertex {}", k0 + u / nr, region.vertices[u % nr]);
-        let prepared = Prepared::new(graph, anchors, kappa, Some(nr), &describe)
-            .map_err(|e| name_kappa(e, kappa, key.kappa.is_none()))?;
+        let mut forward = setup.as_deref_mut().map(|cb| factor_reporter(cb, None));
+        let prepared = Prepared::new(
+            graph,
+            anchors,
+            kappa,
+            Some(nr),
+            &describe,
+            forward
+                .as_mut()
+                .map(|f| f as &mut dyn FnMut(FactorProgress) -> bool),
+        )
+        .map_err(|e| name_kappa(e, kappa, key.kappa.is_none()))?;
         let root_beta = self.options.beta.sqrt();
         let rest = (k0..=k1)
             .flat_map(|k| {
@@ -736,6 +798,7 @@ impl ArapSession {
     fn key_frame_targets(
         &mut self,
         mut progress: Option<&mut dyn FnMut(Progress) -> bool>,
+        setup: &mut Option<&mut dyn FnMut(SetupProgress) -> bool>,
     ) -> Result<(Vec<Vec<Vec3>>, Vec<Option<Iterate<3>>>, usize, f64)> {
         let conn = self.seq.connectivity();
         let options = &self.options;
@@ -782,12 +845,18 @@ impl ArapSession {
                 method: key.method,
                 anderson: key.anderson,
             };
-            let editor = FrameEditor::new(
+            let mut forward = setup
+                .as_deref_mut()
+                .map(|cb| factor_reporter(cb, Some(frame)));
+            let editor = FrameEditor::with_progress(
                 conn,
                 self.seq.frame(frame),
                 key.roi.as_deref(),
                 &key.handles,
                 &editor_options,
+                forward
+                    .as_mut()
+                    .map(|f| f as &mut dyn FnMut(FactorProgress) -> bool),
             )
             .map_err(|e| Error::new(e.kind(), format!("key frame {frame}: {}", e.message())))?;
             self.editors.push(CachedEditor {
@@ -939,6 +1008,24 @@ fn mean_diagonal(
         }
     }
     total / (region.len() * (k1 - k0 + 1)) as f64
+}
+
+/// A factorisation's progress as set-up progress for `key_frame`.
+fn factor_reporter<'a>(
+    cb: &'a mut dyn FnMut(SetupProgress) -> bool,
+    key_frame: Option<usize>,
+) -> impl FnMut(FactorProgress) -> bool + 'a {
+    move |p: FactorProgress| {
+        cb(SetupProgress {
+            stage: match p.stage {
+                FactorStage::Analysis => SetupStage::Analysis,
+                FactorStage::Numeric => SetupStage::Numeric,
+            },
+            key_frame,
+            done: p.done,
+            total: p.total,
+        })
+    }
 }
 
 /// An operator with `beta` and `weighting` gives the weights `options` ask for.

@@ -20,7 +20,7 @@ use super::progress::{ArapStats, Progress, StopReason};
 use super::rotation::{Mat, best_rotation, identity};
 use super::rotation_smoothness::RotationSmoothness;
 use crate::error::{Error, ErrorKind, Result};
-use crate::factor::{Diagonal, Factor, FactorOptions, Ordering, SystemSpec};
+use crate::factor::{Diagonal, Factor, FactorOptions, FactorProgress, Ordering, SystemSpec};
 
 /// Unknowns per parallel chunk of the energy sum: fixed, so the sum's
 /// association (hence its bits) does not depend on the thread count.
@@ -60,6 +60,7 @@ impl Prepared {
         kappa: f64,
         frame_size: Option<usize>,
         describe: &dyn Fn(usize) -> String,
+        progress: Option<&mut dyn FnMut(FactorProgress) -> bool>,
     ) -> Result<Prepared> {
         if !(kappa.is_finite() && kappa > 0.0) {
             return Err(Error::invalid_argument(format!(
@@ -113,7 +114,10 @@ impl Prepared {
             },
             ..FactorOptions::default()
         };
-        let factor = Factor::new(&spec, &options)?;
+        let factor = match progress {
+            Some(cb) => Factor::new_with_progress(&spec, &options, cb)?,
+            None => Factor::new(&spec, &options)?,
+        };
         Ok(Prepared {
             graph,
             anchors,

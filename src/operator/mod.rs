@@ -143,7 +143,7 @@ pub struct LaplacianProgress {
 }
 
 /// The progress callback of an assembly, if any.
-type LaplacianCallback<'a> = Option<&'a mut dyn FnMut(LaplacianProgress) -> bool>;
+pub(crate) type LaplacianCallback<'a> = Option<&'a mut dyn FnMut(LaplacianProgress) -> bool>;
 
 /// Calls `progress` (if any) with `stage`, `done` of `total`: the error when
 /// it asks to stop.
@@ -241,6 +241,7 @@ impl Laplacian {
         first: usize,
         last: usize,
         opts: &LaplacianOptions,
+        progress: LaplacianCallback,
     ) -> Result<Laplacian> {
         let opts = LaplacianOptions {
             beta_relative: None,
@@ -251,7 +252,7 @@ impl Laplacian {
             scale_exponent: scale_exponent(seq),
         };
         let part = Arc::new(seq.frames(first, last)?);
-        Self::build(part, &opts, placement, None)
+        Self::build(part, &opts, placement, progress)
     }
 
     /// [`new`](Self::new), reporting progress: `progress` is called on the

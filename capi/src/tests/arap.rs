@@ -210,6 +210,83 @@ fn the_callback_can_cancel_and_the_session_stays_usable() {
     meshseq_sequence_free(bar.seq);
 }
 
+/// Records `(stage, key_frame, done, total)` and cancels at the first
+/// numeric report of the space-time factorisation.
+unsafe extern "C" fn cancel_at_numeric(
+    user: *mut c_void,
+    p: *const meshseq_arap_setup_progress,
+) -> i32 {
+    // SAFETY: `user` is the &mut Vec passed below, `p` a live struct.
+    let (seen, p) = unsafe { (&mut *(user as *mut Vec<[usize; 4]>), &*p) };
+    seen.push([p.stage as usize, p.key_frame, p.done, p.total]);
+    i32::from(p.stage == MESHSEQ_SETUP_NUMERIC)
+}
+
+#[test]
+fn the_set_up_reports_its_stages_and_can_cancel() {
+    let bar = static_bar();
+    let mut session = ptr::null_mut();
+    assert_eq!(
+        meshseq_arap_new(bar.seq, &options(1.0), &mut session),
+        MESHSEQ_OK
+    );
+    set_up_edit(&bar, session, 0.2);
+    let mut seen: Vec<[usize; 4]> = Vec::new();
+    let user = (&mut seen as *mut Vec<[usize; 4]>).cast::<c_void>();
+    let mut stats = new_stats();
+    stats.iterations = 777;
+    let s =
+        meshseq_arap_deform_with_setup(session, None, Some(cancel_at_numeric), user, &mut stats);
+    assert_eq!(s, MESHSEQ_ERR_CANCELLED, "{}", last_message());
+    assert_eq!(stats.iterations, 777, "stats must be untouched on failure");
+    // The measures of every interval, the matrices, the analysis, then the
+    // first numeric report (where it cancelled), all of the space-time system.
+    let intervals = bar.k - 1;
+    assert_eq!(
+        seen.first(),
+        Some(&[
+            MESHSEQ_SETUP_MEASURES as usize,
+            MESHSEQ_NO_KEY_FRAME,
+            0,
+            intervals
+        ])
+    );
+    assert!(
+        seen.iter().all(|r| r[1] == MESHSEQ_NO_KEY_FRAME),
+        "{seen:?}"
+    );
+    assert_eq!(
+        seen.last().map(|r| (r[0], r[2])),
+        Some((MESHSEQ_SETUP_NUMERIC as usize, 0))
+    );
+    assert!(seen.contains(&[MESHSEQ_SETUP_ANALYSIS as usize, MESHSEQ_NO_KEY_FRAME, 2, 2]));
+    let mut out = vec![0.0; bar.k * bar.v * 3];
+    meshseq_arap_positions_f64(session, out.as_mut_ptr(), out.len());
+    assert_eq!(out, bar.rest, "a cancelled run keeps the previous result");
+    // Without cancelling: the same edit as meshseq_arap_deform's.
+    assert_eq!(
+        meshseq_arap_deform_with_setup(session, None, None, ptr::null_mut(), &mut stats),
+        MESHSEQ_OK
+    );
+    let mut twin = ptr::null_mut();
+    assert_eq!(
+        meshseq_arap_new(bar.seq, &options(1.0), &mut twin),
+        MESHSEQ_OK
+    );
+    set_up_edit(&bar, twin, 0.2);
+    assert_eq!(
+        meshseq_arap_deform(twin, None, ptr::null_mut(), &mut stats),
+        MESHSEQ_OK
+    );
+    let mut twin_out = vec![0.0; bar.k * bar.v * 3];
+    meshseq_arap_positions_f64(session, out.as_mut_ptr(), out.len());
+    meshseq_arap_positions_f64(twin, twin_out.as_mut_ptr(), twin_out.len());
+    assert_eq!(out, twin_out);
+    meshseq_arap_free(twin);
+    meshseq_arap_free(session);
+    meshseq_sequence_free(bar.seq);
+}
+
 #[test]
 fn errors_are_named_and_change_nothing() {
     let bar = static_bar();
