@@ -26,7 +26,7 @@ next to this package, or by the system loader.
 """
 
 from ._library import load_library
-from .arap import ArapSession, ArapStats, Progress
+from .arap import ArapSession, ArapStats, Progress, SetupProgress
 from .errors import *  # noqa: F401,F403  (one class per status)
 from .errors import MeshseqError
 from .factor import Factor

@@ -102,6 +102,15 @@ class ArapProgress(ctypes.Structure):
     ]
 
 
+class ArapSetupProgress(ctypes.Structure):
+    _fields_ = [
+        ("stage", c_uint32),
+        ("key_frame", c_size_t),
+        ("done", c_size_t),
+        ("total", c_size_t),
+    ]
+
+
 class ArapStats(ctypes.Structure):
     _fields_ = [
         ("struct_size", c_size_t),
@@ -176,6 +185,7 @@ class SmoothingProgress(ctypes.Structure):
 
 
 PROGRESS_FN = ctypes.CFUNCTYPE(c_int32, c_void_p, P(ArapProgress))
+SETUP_PROGRESS_FN = ctypes.CFUNCTYPE(c_int32, c_void_p, P(ArapSetupProgress))
 SPECTRUM_PROGRESS_FN = ctypes.CFUNCTYPE(c_int32, c_void_p, P(SpectrumProgress))
 SMOOTHING_PROGRESS_FN = ctypes.CFUNCTYPE(c_int32, c_void_p, P(SmoothingProgress))
 
@@ -249,6 +259,8 @@ _PROTOTYPES = {
     "meshseq_arap_clear_key_frames": (c_int32, [_H]),
     "meshseq_arap_reset": (c_int32, [_H]),
     "meshseq_arap_deform": (c_int32, [_H, PROGRESS_FN, c_void_p, P(ArapStats)]),
+    "meshseq_arap_deform_with_setup":
+        (c_int32, [_H, PROGRESS_FN, SETUP_PROGRESS_FN, c_void_p, P(ArapStats)]),
     "meshseq_arap_history": (c_int32, [_H, c_void_p, c_void_p, c_size_t, P(c_size_t)]),
     "meshseq_arap_positions_f64": (c_int32, [_H, c_void_p, c_size_t]),
     # smoothing

@@ -28,6 +28,11 @@ class ProgressCallback:
 
         self.c_callback = fn_type(trampoline)
 
+    @property
+    def raised(self):
+        """Whether the callable raised (its exception is re-raised by :meth:`check`)."""
+        return bool(self._raised)
+
     def check(self, status):
         """Raises the callable's exception (chained to the cancellation it
         caused) if it raised one, else the status's exception (not 0)."""

@@ -18,6 +18,24 @@ def _void(a):
     return a.ctypes.data_as(ctypes.c_void_p)
 
 
+_SETUP_STAGES = ("measures", "matrices", "analysis", "numeric")
+_NO_KEY_FRAME = 2 ** (8 * ctypes.sizeof(ctypes.c_size_t)) - 1
+
+
+@dataclass(frozen=True)
+class SetupProgress:
+    """Passed to a set-up callable (see :meth:`ArapSession.deform`):
+    ``stage`` is ``"measures"`` (per frame interval of the window's operator),
+    ``"matrices"``, ``"analysis"`` or ``"numeric"`` (of a factorisation);
+    ``key_frame`` the handle key frame whose static system is factorised, or
+    None for the window's operator and the space-time system."""
+
+    stage: str
+    key_frame: object
+    done: int
+    total: int
+
+
 @dataclass(frozen=True)
 class Progress:
     """Passed to a progress callable after the initial guess (``iteration`` 0)
@@ -141,7 +159,7 @@ class ArapSession(Handle):
         """Restores the result to the rest sequence (ROI, window, key frames stay)."""
         L.check(L.lib().meshseq_arap_reset(self._handle()))
 
-    def deform(self, progress=None):
+    def deform(self, progress=None, setup_progress=None):
         """Runs the edit and returns :class:`ArapStats`.
 
         ``progress``: a callable taking a :class:`Progress`, called after the
@@ -151,6 +169,11 @@ class ArapSession(Handle):
         returning a true value cancels (:class:`meshseq.CancelledError`), and an
         exception it raises cancels the run and is re-raised here. On any
         failure the session keeps its previous result.
+
+        ``setup_progress``: a callable taking a :class:`SetupProgress`, called
+        as the set-up this deform does advances (the window's operator, then
+        each factorisation; nothing when everything is reused), with the same
+        rules for cancelling.
         """
         lib = L.lib()
         stats = L.ArapStats()
@@ -158,8 +181,21 @@ class ArapSession(Handle):
         callback = ProgressCallback(
             L.PROGRESS_FN, progress,
             lambda q: Progress(q.iteration, q.energy, q.objective, q.max_change))
-        status = lib.meshseq_arap_deform(self._handle(), callback.c_callback, None,
-                                         ctypes.byref(stats))
+        if setup_progress is None:
+            status = lib.meshseq_arap_deform(self._handle(), callback.c_callback, None,
+                                             ctypes.byref(stats))
+        else:
+            setup = ProgressCallback(
+                L.SETUP_PROGRESS_FN, setup_progress,
+                lambda q: SetupProgress(
+                    _SETUP_STAGES[q.stage],
+                    None if q.key_frame == _NO_KEY_FRAME else q.key_frame,
+                    q.done, q.total))
+            status = lib.meshseq_arap_deform_with_setup(
+                self._handle(), callback.c_callback, setup.c_callback, None,
+                ctypes.byref(stats))
+            if setup.raised:
+                setup.check(status)
         callback.check(status)
         return ArapStats(
             iterations=stats.iterations,

@@ -92,6 +92,45 @@ def test_progress_exceptions_cancel_and_are_reraised(meshseq, cow):
         assert not np.array_equal(session.positions, cow.positions)
 
 
+def test_setup_progress_reports_the_stages_and_cancels(meshseq, cow):
+    top, bottom, shift = _cow_edit(cow)
+    rest = cow.positions[KEY]
+    with meshseq.ArapSession(cow, max_iterations=3) as session:
+        session.set_window(*WINDOW)
+        session.add_key_frame_handles(KEY, top, rest[top] + [shift, 0, 0])
+
+        class Stop(Exception):
+            pass
+
+        before = []
+
+        def boom(p):
+            before.append(p)
+            if p.stage == "numeric":
+                raise Stop("enough")
+
+        with pytest.raises(Stop) as info:
+            session.deform(setup_progress=boom)
+        assert isinstance(info.value.__cause__, meshseq.CancelledError)
+        np.testing.assert_array_equal(session.positions, cow.positions)
+        # The window's frames and one interval on each side, where they exist.
+        first, last = max(WINDOW[0] - 1, 0), min(WINDOW[1] + 1, cow.n_frames - 1)
+        assert before[0] == meshseq.SetupProgress("measures", None, 0, last - first)
+        assert before[-1] == meshseq.SetupProgress("numeric", None, 0, before[-1].total)
+
+        # The window's operator was kept: the next deform factorises only.
+        seen = []
+        session.deform(setup_progress=seen.append)
+        stages = [(p.stage, p.key_frame) for p in seen]
+        assert ("measures", None) not in stages, stages
+        for stage in [("analysis", None), ("numeric", None), ("analysis", KEY), ("numeric", KEY)]:
+            assert stage in stages, stages
+        # Everything is reused by the next deform: nothing is reported.
+        again = []
+        session.deform(setup_progress=again.append)
+        assert again == []
+
+
 def test_anderson_option_converges_in_fewer_iterations(meshseq, cow):
     top, bottom, shift = _cow_edit(cow)
     rest = cow.positions[KEY]
