@@ -626,6 +626,16 @@ public:
         return stats;
     }
 
+    /// deform(), also reporting the set-up it does (the window's operator, the factorisations)
+    /// to `setup_progress` (see meshseq_arap_deform_with_setup()); both callbacks get `user_data`.
+    meshseq_arap_stats deform_with_setup(meshseq_progress_fn progress,
+                                         meshseq_setup_progress_fn setup_progress,
+                                         void *user_data = nullptr) {
+        meshseq_arap_stats stats = make_arap_stats();
+        check(meshseq_arap_deform_with_setup(get(), progress, setup_progress, user_data, &stats));
+        return stats;
+    }
+
     /// The current result, #K*V*3 doubles, frame-major.
     std::vector<double> positions() const {
         std::vector<double> p(n_values_);
