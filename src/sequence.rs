@@ -206,17 +206,23 @@ impl MeshSequence {
     /// it). Summed frame by frame in a fixed order, so it does not depend on
     /// the thread count.
     pub fn mean_edge_length(&self) -> f64 {
-        let edges = self.connectivity.edges();
-        let total: f64 = (0..self.n_frames)
-            .map(|k| {
-                let p = self.frame(k);
-                edges
-                    .iter()
-                    .map(|&[i, j]| geometry::norm(geometry::sub(p[i as usize], p[j as usize])))
-                    .sum::<f64>()
-            })
-            .sum();
-        total / (edges.len() * self.n_frames) as f64
+        let total: f64 = (0..self.n_frames).map(|k| self.edge_length_sum(k)).sum();
+        total / (self.connectivity.n_edges() * self.n_frames) as f64
+    }
+
+    /// The mean length of the mesh edges in frame `k` alone.
+    pub(crate) fn frame_mean_edge_length(&self, k: usize) -> f64 {
+        self.edge_length_sum(k) / self.connectivity.n_edges() as f64
+    }
+
+    /// The lengths of the edges of frame `k`, summed in edge order.
+    fn edge_length_sum(&self, k: usize) -> f64 {
+        let p = self.frame(k);
+        self.connectivity
+            .edges()
+            .iter()
+            .map(|&[i, j]| geometry::norm(geometry::sub(p[i as usize], p[j as usize])))
+            .sum()
     }
 
     /// The mean frame interval `(t[K-1] - t[0]) / (K-1)` (the time unit).

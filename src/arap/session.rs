@@ -352,19 +352,7 @@ impl ArapSession {
         let start = Instant::now();
         // Free the old weights first: the new ones may be as large.
         self.weights = None;
-        let mut forward = setup.as_deref_mut().map(|cb| {
-            move |p: LaplacianProgress| {
-                cb(SetupProgress {
-                    stage: match p.stage {
-                        LaplacianStage::Measures => SetupStage::Measures,
-                        LaplacianStage::Matrices => SetupStage::Matrices,
-                    },
-                    key_frame: None,
-                    done: p.done,
-                    total: p.total,
-                })
-            }
-        });
+        let mut forward = setup.as_deref_mut().map(assembly_reporter);
         let lap = Laplacian::of_frames(
             &self.seq,
             first,
@@ -1008,6 +996,23 @@ fn mean_diagonal(
         }
     }
     total / (region.len() * (k1 - k0 + 1)) as f64
+}
+
+/// The window operator's assembly progress as set-up progress.
+fn assembly_reporter<'a, 'b: 'a>(
+    cb: &'a mut (dyn FnMut(SetupProgress) -> bool + 'b),
+) -> impl FnMut(LaplacianProgress) -> bool + 'a {
+    move |p: LaplacianProgress| {
+        cb(SetupProgress {
+            stage: match p.stage {
+                LaplacianStage::Measures => SetupStage::Measures,
+                LaplacianStage::Matrices => SetupStage::Matrices,
+            },
+            key_frame: None,
+            done: p.done,
+            total: p.total,
+        })
+    }
 }
 
 /// A factorisation's progress as set-up progress for `key_frame`.

@@ -562,13 +562,7 @@ const SCALE_RANGE: i32 = 64;
 /// length by exactly `2^-e`, so the measures come back exactly by powers of
 /// two (lengths and weights `2^e`, areas `2^2e`, masses `2^3e`).
 fn scale_exponent(seq: &MeshSequence) -> i32 {
-    let p = seq.frame(0);
-    let edges = seq.connectivity().edges();
-    let total: f64 = edges
-        .iter()
-        .map(|&[i, j]| crate::geometry::norm(crate::geometry::sub(p[i as usize], p[j as usize])))
-        .sum();
-    let l = total / edges.len() as f64;
+    let l = seq.frame_mean_edge_length(0);
     if !(l.is_finite() && l > 0.0) {
         return 0;
     }

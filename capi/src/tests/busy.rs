@@ -16,6 +16,11 @@ use super::support::last_message;
 
 /// A 3x3 grid (9 vertices, 8 triangles) over two frames, frame 1 lifted.
 pub(super) fn grid_3x3() -> *mut meshseq_sequence {
+    grid_3x3_scaled(1.0)
+}
+
+/// [`grid_3x3`] with every coordinate times `s`.
+pub(super) fn grid_3x3_scaled(s: f64) -> *mut meshseq_sequence {
     let mut tris = Vec::new();
     for j in 0..2u32 {
         for i in 0..2u32 {
@@ -27,7 +32,7 @@ pub(super) fn grid_3x3() -> *mut meshseq_sequence {
     for k in 0..2 {
         for j in 0..3 {
             for i in 0..3 {
-                pos.extend([i as f64, j as f64, 0.1 * k as f64]);
+                pos.extend([i as f64, j as f64, 0.1 * k as f64].map(|x| x * s));
             }
         }
     }

@@ -10,7 +10,7 @@ use crate::arap::*;
 use crate::sequence::*;
 use crate::status::*;
 
-use super::busy::{grid_3x3, grid_session};
+use super::busy::{grid_3x3, grid_3x3_scaled, grid_session};
 use super::support::last_message;
 
 fn new_stats() -> meshseq_arap_stats {
@@ -224,39 +224,11 @@ fn what_the_header_calls_invalid_is_refused_and_changes_nothing() {
     meshseq_sequence_free(seq);
 }
 
-/// The 3x3 grid over two frames with every coordinate times `s`.
-fn scaled_grid(s: f64) -> *mut meshseq_sequence {
-    let mut tris = Vec::new();
-    for j in 0..2u32 {
-        for i in 0..2u32 {
-            let a = 3 * j + i;
-            tris.extend([a, a + 1, a + 4, a, a + 4, a + 3]);
-        }
-    }
-    let pos: Vec<f64> = (0..2)
-        .flat_map(|k| (0..9).flat_map(move |v| [(v % 3) as f64, (v / 3) as f64, 0.1 * k as f64]))
-        .map(|x| x * s)
-        .collect();
-    let mut out = ptr::null_mut();
-    let status = meshseq_sequence_new_f64(
-        9,
-        8,
-        2,
-        tris.as_ptr(),
-        pos.as_ptr(),
-        ptr::null(),
-        ptr::null(),
-        &mut out,
-    );
-    assert_eq!(status, MESHSEQ_OK, "{s:e}: {}", last_message());
-    out
-}
-
 #[test]
 fn models_scaled_by_1e100_or_1e_minus_100_get_an_operator() {
     use crate::laplacian::*;
     let mass = |s: f64, beta: f64| {
-        let seq = scaled_grid(s);
+        let seq = grid_3x3_scaled(s);
         let opts = meshseq_laplacian_options {
             beta,
             ..Default::default()
