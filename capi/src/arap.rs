@@ -779,16 +779,23 @@ pub extern "C" fn meshseq_arap_deform(
 /// be reused (key_frame = its frame); each stage first with done = 0. Only work this call does is
 /// reported: nothing when everything is reused. The result is the same with or without it.
 ///
-/// @param session        As for meshseq_arap_deform().
-/// @param progress       As for meshseq_arap_deform() (or NULL).
+/// @param session        The session (changed: its result, history, cached weights and
+///                       factorisations; one thread at a time). Must not be NULL. On failure its
+///                       result and history are unchanged.
+/// @param progress       The iteration callback of meshseq_arap_deform() (borrowed for the call),
+///                       or NULL.
 /// @param setup_progress Called as described above, sequentially, on the calling thread or one of
 ///                       the library's worker threads; return non-zero to cancel (the call returns
 ///                       MESHSEQ_ERR_CANCELLED naming the stage; the result is kept and the next
 ///                       deform redoes the cancelled set-up). Calls it makes on this session return
 ///                       MESHSEQ_ERR_BUSY. Must not unwind. May be NULL.
-/// @param user_data      Passed to both callbacks as is; never dereferenced. May be NULL.
-/// @param stats          As for meshseq_arap_deform().
-/// @return As meshseq_arap_deform().
+/// @param user_data      Passed to both callbacks as is; never dereferenced by the library. May
+///                       be NULL.
+/// @param stats          Out (may be NULL): one meshseq_arap_stats owned by the caller, its
+///                       struct_size set by the caller (fields beyond it are not written); written
+///                       only on success.
+/// @return The statuses of meshseq_arap_deform(); MESHSEQ_ERR_CANCELLED also when
+///         `setup_progress` asks.
 #[unsafe(no_mangle)]
 pub extern "C" fn meshseq_arap_deform_with_setup(
     session: *mut meshseq_arap,
