@@ -222,6 +222,53 @@
 #define MESHSEQ_DEGENERATE_SKIP 1
 
 /**
+ * meshseq_smoothing_progress.stage: between steps, before the first and after each
+ * (`done` = `total` = 0).
+ */
+#define MESHSEQ_SMOOTHING_STAGE_STEPS 0
+
+/**
+ * meshseq_smoothing_progress.stage: inside step `steps_done`, the time integrals of the operator
+ * on the current result (`done` of `total` frame intervals).
+ */
+#define MESHSEQ_SMOOTHING_STAGE_MEASURES 1
+
+/**
+ * meshseq_smoothing_progress.stage: inside step `steps_done`, the operator's matrices
+ * (`total` = 1).
+ */
+#define MESHSEQ_SMOOTHING_STAGE_MATRICES 2
+
+/**
+ * meshseq_smoothing_progress.stage: inside step `steps_done`, the ordering and symbolic analysis
+ * of `M - t W` (`total` = 2).
+ */
+#define MESHSEQ_SMOOTHING_STAGE_ANALYSIS 3
+
+/**
+ * meshseq_smoothing_progress.stage: inside step `steps_done`, its numeric factorisation
+ * (supernodes, or 1).
+ */
+#define MESHSEQ_SMOOTHING_STAGE_NUMERIC 4
+
+/**
+ * meshseq_spectrum_progress.stage: the ordering and symbolic analysis of -W - sigma M
+ * (`done` of `total` = 2, as MESHSEQ_FACTOR_STAGE_ANALYSIS).
+ */
+#define MESHSEQ_SPECTRUM_STAGE_ANALYSIS 0
+
+/**
+ * meshseq_spectrum_progress.stage: its numeric factorisation (`done` of `total`, as
+ * MESHSEQ_FACTOR_STAGE_NUMERIC).
+ */
+#define MESHSEQ_SPECTRUM_STAGE_NUMERIC 1
+
+/**
+ * meshseq_spectrum_progress.stage: a block Lanczos step finished (`done` = `total` = 0).
+ */
+#define MESHSEQ_SPECTRUM_STAGE_ITERATION 2
+
+/**
  * A space-time ARAP editing session (opaque). One thread at a time; different
  * sessions may run concurrently.
  */
@@ -802,8 +849,10 @@ typedef struct meshseq_smoothing_options {
 
 /**
  * What meshseq_smooth() reports to its progress callback: before the first step
- * (`steps_done` 0) and after each step. A step assembles the operator on the current result
- * (every step when `reassemble` is set, else the first), factorises `M - t W` and solves.
+ * (`steps_done` 0) and after each step (MESHSEQ_SMOOTHING_STAGE_STEPS), and inside every step
+ * that assembles and factorises through those stages. A step assembles the operator on the
+ * current result (every step when `reassemble` is set, else the first), factorises `M - t W`
+ * and solves.
  */
 typedef struct meshseq_smoothing_progress {
     /**
@@ -814,6 +863,18 @@ typedef struct meshseq_smoothing_progress {
      * Implicit steps asked for (`iterations`; 0 when strength is 0 and nothing is done).
      */
     size_t steps_total;
+    /**
+     * A MESHSEQ_SMOOTHING_STAGE_* value.
+     */
+    uint32_t stage;
+    /**
+     * Units of the stage done (0 for MESHSEQ_SMOOTHING_STAGE_STEPS).
+     */
+    size_t done;
+    /**
+     * Units of the stage in all (0 for MESHSEQ_SMOOTHING_STAGE_STEPS).
+     */
+    size_t total;
 } meshseq_smoothing_progress;
 
 /**
@@ -861,8 +922,10 @@ typedef struct meshseq_spectrum_options {
 } meshseq_spectrum_options;
 
 /**
- * Passed to the spectrum's progress callback after every block step; the pointer is valid
- * during the callback only.
+ * Passed to the spectrum's progress callback through the factorisation of -W - sigma M (stages
+ * MESHSEQ_SPECTRUM_STAGE_ANALYSIS, MESHSEQ_SPECTRUM_STAGE_NUMERIC; the counts are then 0) and
+ * after every block step (MESHSEQ_SPECTRUM_STAGE_ITERATION); the pointer is valid during the
+ * callback only.
  */
 typedef struct meshseq_spectrum_progress {
     /**
@@ -885,6 +948,18 @@ typedef struct meshseq_spectrum_progress {
      * Pairs wanted (k).
      */
     size_t wanted;
+    /**
+     * A MESHSEQ_SPECTRUM_STAGE_* value.
+     */
+    uint32_t stage;
+    /**
+     * Units of the factorisation stage done (0 after a block step).
+     */
+    size_t done;
+    /**
+     * Units of the factorisation stage in all (0 after a block step).
+     */
+    size_t total;
 } meshseq_spectrum_progress;
 
 /**
@@ -2300,8 +2375,9 @@ meshseq_status meshseq_smoothing_options_default(struct meshseq_smoothing_option
  * @param held_frames     #n_held_frames frame indices < K held entirely (borrowed for the
  *                        call); may be NULL when n_held_frames is 0.
  * @param n_held_frames   Number of entries of held_frames.
- * @param progress        Called before the first step and after each (may be NULL); see
- *                        meshseq_smoothing_progress_fn.
+ * @param progress        Called before the first step, after each, and through each step's
+ *                        assembly and factorisation (may be NULL); see
+ *                        meshseq_smoothing_progress and meshseq_smoothing_progress_fn.
  * @param user_data       Passed unchanged to `progress` (not dereferenced by the library).
  * @param out             Out: the smoothed sequence (same connectivity and times), owned by
  *                        the caller (release with meshseq_sequence_free()). Must not be NULL;
@@ -2339,7 +2415,8 @@ meshseq_status meshseq_spectrum_options_default(struct meshseq_spectrum_options 
  * @param laplacian The Laplacian (borrowed for the call, not changed; the spectrum keeps what it
  *                  needs, so the Laplacian may be freed first). Must not be NULL.
  * @param opts      Options (read during the call only), or NULL for the defaults.
- * @param progress  Called after every block step, or NULL; see meshseq_spectrum_progress_fn.
+ * @param progress  Called through the factorisation and after every block step, or NULL; see
+ *                  meshseq_spectrum_progress and meshseq_spectrum_progress_fn.
  * @param user_data Passed to `progress` as is; never dereferenced by the library. May be NULL.
  * @param stats     Out (may be NULL): what the computation did; its struct_size must be set by the
  *                  caller (fields beyond it are not written). Written only on success.

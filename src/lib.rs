@@ -138,8 +138,8 @@ pub use operator::{
 pub use quadrature::Quadrature;
 pub use sequence::{Degeneracies, DegeneratePolicy, MeshSequence, SequenceOptions};
 pub use smoothing::{
-    Held, Restoration, Smoothed, SmoothingOptions, SmoothingStep, frame_area, frame_volume, smooth,
-    smooth_with_progress,
+    Held, Restoration, Smoothed, SmoothingOptions, SmoothingProgress, SmoothingStage,
+    SmoothingStep, frame_area, frame_volume, smooth, smooth_with_progress,
 };
 pub use sparse::{CsrMatrix, SparsityPattern};
 pub use spectrum::{

@@ -16,9 +16,9 @@ use std::time::Instant;
 
 use crate::duals::SpatialDual;
 use crate::error::{Error, ErrorKind, Result, try_vec};
-use crate::factor::{Diagonal, Factor, FactorOptions, SystemSpec};
+use crate::factor::{Diagonal, Factor, FactorOptions, FactorProgress, SystemSpec};
 use crate::geometry::{self, Vec3};
-use crate::operator::{Laplacian, LaplacianOptions};
+use crate::operator::{Laplacian, LaplacianOptions, LaplacianProgress};
 use crate::sequence::{DegeneratePolicy, MeshSequence, SequenceOptions};
 
 /// What the per-frame restoration keeps.
@@ -289,6 +289,33 @@ fn restore_frame(
     Ok(())
 }
 
+/// What a smoothing reports to its progress callback
+/// ([`smooth_with_progress`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SmoothingProgress {
+    /// Implicit steps finished.
+    pub steps_done: usize,
+    /// Implicit steps asked for (`iterations`; 0 when the strength is 0 and
+    /// nothing is done).
+    pub steps_total: usize,
+    /// What runs: between steps, or inside step `steps_done` (counting from
+    /// 0) its operator assembly or its factorisation.
+    pub stage: SmoothingStage,
+}
+
+/// The stage a [`SmoothingProgress`] reports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SmoothingStage {
+    /// Between steps: before the first and after each.
+    Steps,
+    /// The step's assembly of the operator on the current result (each of
+    /// [`Laplacian::new_with_progress`]'s reports).
+    Operator(LaplacianProgress),
+    /// The step's factorisation of `M - t W` (each of
+    /// [`Factor::new_with_progress`]'s reports).
+    Factor(FactorProgress),
+}
+
 /// Smooths `seq` (see the module docs). `t = strength * l^2`, `l` =
 /// [`MeshSequence::mean_edge_length`] of `seq`.
 ///
@@ -297,19 +324,23 @@ fn restore_frame(
 /// [`DegeneratePolicy::Fail`] (naming the triangle and frame). Nothing is
 /// changed on error.
 pub fn smooth(seq: &Arc<MeshSequence>, opts: &SmoothingOptions, held: &Held) -> Result<Smoothed> {
-    smooth_with_progress(seq, opts, held, &mut |_, _| true)
+    smooth_with_progress(seq, opts, held, &mut |_| true)
 }
 
-/// [`smooth`], calling `progress(done, total)` before the first step
-/// (`done = 0`) and after each step (`done` steps of `total` finished);
-/// returning false stops with
-/// [`ErrorKind::Cancelled`](crate::error::ErrorKind::Cancelled) and nothing
-/// is returned. The strength-0 copy calls it once, with `(0, 0)`.
+/// [`smooth`], calling `progress` sequentially on the calling thread: with
+/// [`SmoothingStage::Steps`] before the first step (`steps_done = 0`) and
+/// after each, and inside every step that assembles and factorises (the
+/// first, or every one with `reassemble`) with the assembly's and the
+/// factorisation's own reports. Returning false stops with
+/// [`ErrorKind::Cancelled`](crate::error::ErrorKind::Cancelled), the message
+/// naming the step and stage, and nothing is returned. The strength-0 copy
+/// calls it once, with `steps_total = 0`. The result does not depend on
+/// whether or how progress is reported.
 pub fn smooth_with_progress(
     seq: &Arc<MeshSequence>,
     opts: &SmoothingOptions,
     held: &Held,
-    progress: &mut dyn FnMut(usize, usize) -> bool,
+    progress: &mut dyn FnMut(SmoothingProgress) -> bool,
 ) -> Result<Smoothed> {
     opts.validate()?;
     let (v, k) = (seq.n_vertices(), seq.n_frames());
@@ -326,8 +357,26 @@ pub fn smooth_with_progress(
             ),
         )
     };
+    let between = |steps_done, steps_total| SmoothingProgress {
+        steps_done,
+        steps_total,
+        stage: SmoothingStage::Steps,
+    };
+    // An error of a step's assembly or factorisation, its cancel named.
+    let in_step = |step: usize, e: Error| match e.kind() {
+        ErrorKind::Cancelled => Error::new(
+            ErrorKind::Cancelled,
+            format!(
+                "smoothing step {} of {}: {}",
+                step + 1,
+                opts.iterations,
+                e.message()
+            ),
+        ),
+        _ => e,
+    };
     if opts.strength == 0.0 {
-        if !progress(0, 0) {
+        if !progress(between(0, 0)) {
             return Err(cancelled(0));
         }
         return Ok(Smoothed {
@@ -362,7 +411,7 @@ pub fn smooth_with_progress(
     let mut x: Vec<Vec3> = seq.positions().to_vec();
     let mut steps = Vec::with_capacity(opts.iterations);
     let mut system: Option<(Factor, Vec<f64>)> = None;
-    if !progress(0, opts.iterations) {
+    if !progress(between(0, opts.iterations)) {
         return Err(cancelled(0));
     }
     for step in 0..opts.iterations {
@@ -372,10 +421,18 @@ pub fn smooth_with_progress(
             if step > 0 {
                 current = Arc::new(seq.with_positions(x.clone(), seq_options)?);
             }
-            let lap = Laplacian::new(current.clone(), &lap_opts)?;
+            let in_stage = |stage| SmoothingProgress {
+                steps_done: step,
+                steps_total: opts.iterations,
+                stage,
+            };
+            let lap = Laplacian::new_with_progress(current.clone(), &lap_opts, &mut |p| {
+                progress(in_stage(SmoothingStage::Operator(p)))
+            })
+            .map_err(|e| in_step(step, e))?;
             stats.assembly_seconds = start.elapsed().as_secs_f64();
             let start = Instant::now();
-            let factor = Factor::new(
+            let factor = Factor::new_with_progress(
                 &SystemSpec {
                     stiffness: lap.stiffness(),
                     mass: lap.mass(),
@@ -385,7 +442,9 @@ pub fn smooth_with_progress(
                     n_vertices: Some(v),
                 },
                 &opts.factor,
-            )?;
+                &mut |p| progress(in_stage(SmoothingStage::Factor(p))),
+            )
+            .map_err(|e| in_step(step, e))?;
             stats.factor_seconds = start.elapsed().as_secs_f64();
             system = Some((factor, lap.mass().to_vec()));
         }
@@ -405,7 +464,7 @@ pub fn smooth_with_progress(
         }
         stats.solve_seconds = start.elapsed().as_secs_f64();
         steps.push(stats);
-        if !progress(step + 1, opts.iterations) {
+        if !progress(between(step + 1, opts.iterations)) {
             return Err(cancelled(step + 1));
         }
     }
@@ -449,19 +508,24 @@ mod tests {
             ..Default::default()
         };
         let mut seen = Vec::new();
-        let out = smooth_with_progress(&seq, &opts, &Held::default(), &mut |d, t| {
-            seen.push((d, t));
+        let out = smooth_with_progress(&seq, &opts, &Held::default(), &mut |p| {
+            seen.push(p);
             true
         })
         .unwrap();
-        assert_eq!(seen, [(0, 3), (1, 3), (2, 3), (3, 3)]);
+        let between: Vec<_> = seen
+            .iter()
+            .filter(|p| p.stage == SmoothingStage::Steps)
+            .map(|p| (p.steps_done, p.steps_total))
+            .collect();
+        assert_eq!(between, [(0, 3), (1, 3), (2, 3), (3, 3)]);
         let plain = smooth(&seq, &opts, &Held::default()).unwrap();
         assert_eq!(out.sequence.positions(), plain.sequence.positions());
         for stop_at in [0, 2] {
             let mut calls = 0;
-            let e = smooth_with_progress(&seq, &opts, &Held::default(), &mut |d, _| {
+            let e = smooth_with_progress(&seq, &opts, &Held::default(), &mut |p| {
                 calls += 1;
-                d < stop_at
+                p.stage != SmoothingStage::Steps || p.steps_done < stop_at
             })
             .unwrap_err();
             assert_eq!(e.kind(), ErrorKind::Cancelled);
@@ -470,7 +534,81 @@ mod tests {
                     .contains(&format!("after step {stop_at} of 3")),
                 "{e}"
             );
-            assert_eq!(calls, stop_at + 1);
+            let at = seen
+                .iter()
+                .position(|p| p.stage == SmoothingStage::Steps && p.steps_done == stop_at)
+                .unwrap();
+            assert_eq!(calls, at + 1);
+        }
+    }
+
+    #[test]
+    fn every_step_that_assembles_reports_its_operator_and_factorisation_and_can_cancel_there() {
+        let seq = bar();
+        for reassemble in [false, true] {
+            let opts = SmoothingOptions {
+                strength: 0.1,
+                iterations: 3,
+                reassemble,
+                ..Default::default()
+            };
+            let mut seen = Vec::new();
+            let out = smooth_with_progress(&seq, &opts, &Held::default(), &mut |p| {
+                seen.push(p);
+                true
+            })
+            .unwrap();
+            assert_eq!(
+                out.sequence.positions(),
+                smooth(&seq, &opts, &Held::default())
+                    .unwrap()
+                    .sequence
+                    .positions()
+            );
+            for step in 0..3 {
+                let inside = |p: &&SmoothingProgress| {
+                    p.steps_done == step && p.stage != SmoothingStage::Steps
+                };
+                let operator = seen
+                    .iter()
+                    .filter(inside)
+                    .filter(|p| matches!(p.stage, SmoothingStage::Operator(_)))
+                    .count();
+                let factor = seen
+                    .iter()
+                    .filter(inside)
+                    .filter(|p| matches!(p.stage, SmoothingStage::Factor(_)))
+                    .count();
+                let assembles = reassemble || step == 0;
+                assert_eq!(operator > 0 && factor > 0, assembles, "step {step}");
+                assert_eq!(operator + factor == 0, !assembles, "step {step}");
+            }
+            // Cancel at every report inside the steps: the error names the
+            // step and the stage, and nothing is returned.
+            for (i, p) in seen.iter().enumerate() {
+                if p.stage == SmoothingStage::Steps {
+                    continue;
+                }
+                let mut calls = 0;
+                let e = smooth_with_progress(&seq, &opts, &Held::default(), &mut |_| {
+                    calls += 1;
+                    calls <= i
+                })
+                .unwrap_err();
+                assert_eq!(e.kind(), ErrorKind::Cancelled);
+                let msg = e.to_string();
+                assert!(
+                    msg.contains(&format!("smoothing step {} of 3", p.steps_done + 1)),
+                    "{msg}"
+                );
+                let stage = match p.stage {
+                    SmoothingStage::Operator(_) => "operator assembly cancelled",
+                    SmoothingStage::Factor(_) => "factorisation cancelled",
+                    SmoothingStage::Steps => unreachable!(),
+                };
+                assert!(msg.contains(stage), "{msg}");
+                assert_eq!(calls, i + 1);
+            }
         }
     }
 

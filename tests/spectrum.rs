@@ -7,8 +7,8 @@ mod common;
 use std::sync::Arc;
 
 use meshseq::{
-    BarShape, ErrorKind, Laplacian, LaplacianOptions, MeshSequence, SequenceOptions, SpatialDual,
-    Spectrum, SpectrumOptions,
+    BarShape, ErrorKind, FactorStage, Laplacian, LaplacianOptions, MeshSequence, SequenceOptions,
+    SpatialDual, Spectrum, SpectrumOptions,
 };
 use nalgebra::{DMatrix, SymmetricEigen};
 
@@ -470,12 +470,43 @@ fn progress_reports_and_cancels() {
         ..Default::default()
     };
     let s = Spectrum::new(&lap, &opts, Some(&mut record)).unwrap();
-    assert_eq!(seen.len(), s.report().steps);
-    assert!(seen.windows(2).all(|w| w[1].solves > w[0].solves));
-    assert_eq!(seen.last().unwrap().converged, 10);
+    // The factorisation's reports come first, then one per block step.
+    let n_factor = seen.iter().take_while(|p| p.factor.is_some()).count();
+    assert!(n_factor >= 4, "{n_factor} factorisation reports");
+    let (factor, steps) = seen.split_at(n_factor);
+    assert_eq!(factor[0].factor.unwrap().stage, FactorStage::Analysis);
+    let last = factor[n_factor - 1].factor.unwrap();
+    assert_eq!((last.stage, last.done), (FactorStage::Numeric, last.total));
+    assert!(factor.iter().all(|p| p.steps == 0 && p.solves == 0));
+    assert_eq!(steps.len(), s.report().steps);
+    assert!(steps.iter().all(|p| p.factor.is_none()));
+    assert!(steps.windows(2).all(|w| w[1].solves > w[0].solves));
+    assert_eq!(steps.last().unwrap().converged, 10);
+    // Reporting changes nothing.
+    let quiet = Spectrum::new(&lap, &opts, None).unwrap();
+    assert_eq!(quiet.eigenvalues(), s.eigenvalues());
+    assert_eq!(quiet.eigenvectors(), s.eigenvectors());
     let mut stop = |p: meshseq::SpectrumProgress| p.steps < 2;
     let e = Spectrum::new(&lap, &opts, Some(&mut stop)).unwrap_err();
     assert_eq!(e.kind(), ErrorKind::Cancelled);
+    // Cancelling at any of the factorisation's reports stops there, the
+    // message naming the stage.
+    for (at, report) in factor.iter().enumerate() {
+        let mut calls = 0;
+        let mut stop = |_: meshseq::SpectrumProgress| {
+            calls += 1;
+            calls <= at
+        };
+        let e = Spectrum::new(&lap, &opts, Some(&mut stop)).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::Cancelled);
+        let stage = match report.factor.unwrap().stage {
+            FactorStage::Analysis => "analysis stage",
+            FactorStage::Numeric => "numeric stage",
+        };
+        assert!(e.message().contains(stage), "{at}: {}", e.message());
+        assert!(e.message().starts_with("spectrum: "), "{}", e.message());
+        assert_eq!(calls, at + 1);
+    }
 }
 
 #[test]

@@ -4,7 +4,8 @@
 use std::ffi::c_void;
 
 use meshseq::{
-    DegeneratePolicy, Held, Restoration, SmoothingOptions, SpatialDual, smooth_with_progress,
+    DegeneratePolicy, FactorStage, Held, LaplacianStage, Restoration, SmoothingOptions,
+    SmoothingProgress, SmoothingStage, SpatialDual, smooth_with_progress,
 };
 
 use crate::boundary::{call_on, null};
@@ -106,9 +107,27 @@ impl meshseq_smoothing_options {
     }
 }
 
+/// meshseq_smoothing_progress.stage: between steps, before the first and after each
+/// (`done` = `total` = 0).
+pub const MESHSEQ_SMOOTHING_STAGE_STEPS: u32 = 0;
+/// meshseq_smoothing_progress.stage: inside step `steps_done`, the time integrals of the operator
+/// on the current result (`done` of `total` frame intervals).
+pub const MESHSEQ_SMOOTHING_STAGE_MEASURES: u32 = 1;
+/// meshseq_smoothing_progress.stage: inside step `steps_done`, the operator's matrices
+/// (`total` = 1).
+pub const MESHSEQ_SMOOTHING_STAGE_MATRICES: u32 = 2;
+/// meshseq_smoothing_progress.stage: inside step `steps_done`, the ordering and symbolic analysis
+/// of `M - t W` (`total` = 2).
+pub const MESHSEQ_SMOOTHING_STAGE_ANALYSIS: u32 = 3;
+/// meshseq_smoothing_progress.stage: inside step `steps_done`, its numeric factorisation
+/// (supernodes, or 1).
+pub const MESHSEQ_SMOOTHING_STAGE_NUMERIC: u32 = 4;
+
 /// What meshseq_smooth() reports to its progress callback: before the first step
-/// (`steps_done` 0) and after each step. A step assembles the operator on the current result
-/// (every step when `reassemble` is set, else the first), factorises `M - t W` and solves.
+/// (`steps_done` 0) and after each step (MESHSEQ_SMOOTHING_STAGE_STEPS), and inside every step
+/// that assembles and factorises through those stages. A step assembles the operator on the
+/// current result (every step when `reassemble` is set, else the first), factorises `M - t W`
+/// and solves.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default)]
 pub struct meshseq_smoothing_progress {
@@ -116,6 +135,12 @@ pub struct meshseq_smoothing_progress {
     pub steps_done: usize,
     /// Implicit steps asked for (`iterations`; 0 when strength is 0 and nothing is done).
     pub steps_total: usize,
+    /// A MESHSEQ_SMOOTHING_STAGE_* value.
+    pub stage: u32,
+    /// Units of the stage done (0 for MESHSEQ_SMOOTHING_STAGE_STEPS).
+    pub done: usize,
+    /// Units of the stage in all (0 for MESHSEQ_SMOOTHING_STAGE_STEPS).
+    pub total: usize,
 }
 
 /// Progress callback of meshseq_smooth(): return 0 to go on, any other value to cancel (the
@@ -155,8 +180,9 @@ pub extern "C" fn meshseq_smoothing_options_default(
 /// @param held_frames     #n_held_frames frame indices < K held entirely (borrowed for the
 ///                        call); may be NULL when n_held_frames is 0.
 /// @param n_held_frames   Number of entries of held_frames.
-/// @param progress        Called before the first step and after each (may be NULL); see
-///                        meshseq_smoothing_progress_fn.
+/// @param progress        Called before the first step, after each, and through each step's
+///                        assembly and factorisation (may be NULL); see
+///                        meshseq_smoothing_progress and meshseq_smoothing_progress_fn.
 /// @param user_data       Passed unchanged to `progress` (not dereferenced by the library).
 /// @param out             Out: the smoothed sequence (same connectivity and times), owned by
 ///                        the caller (release with meshseq_sequence_free()). Must not be NULL;
@@ -189,11 +215,33 @@ pub extern "C" fn meshseq_smooth(
         let frames = raw::slice(held_frames, n_held_frames, "held_frames")?.to_vec();
         let seq = seq.clone();
         let user = UserData(user_data);
-        let mut forward = move |done: usize, total: usize| -> bool {
+        let mut forward = move |q: SmoothingProgress| -> bool {
             let Some(f) = progress else { return true };
+            let (stage, done, total) = match q.stage {
+                SmoothingStage::Steps => (MESHSEQ_SMOOTHING_STAGE_STEPS, 0, 0),
+                SmoothingStage::Operator(o) => (
+                    match o.stage {
+                        LaplacianStage::Measures => MESHSEQ_SMOOTHING_STAGE_MEASURES,
+                        LaplacianStage::Matrices => MESHSEQ_SMOOTHING_STAGE_MATRICES,
+                    },
+                    o.done,
+                    o.total,
+                ),
+                SmoothingStage::Factor(o) => (
+                    match o.stage {
+                        FactorStage::Analysis => MESHSEQ_SMOOTHING_STAGE_ANALYSIS,
+                        FactorStage::Numeric => MESHSEQ_SMOOTHING_STAGE_NUMERIC,
+                    },
+                    o.done,
+                    o.total,
+                ),
+            };
             let p = meshseq_smoothing_progress {
-                steps_done: done,
-                steps_total: total,
+                steps_done: q.steps_done,
+                steps_total: q.steps_total,
+                stage,
+                done,
+                total,
             };
             // SAFETY: the caller's callback, called with its own user_data and a
             // pointer to a live struct, as documented.

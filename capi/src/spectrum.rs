@@ -10,7 +10,7 @@ use crate::laplacian::meshseq_laplacian;
 use crate::raw;
 use crate::status::meshseq_status;
 use crate::user_data::UserData;
-use meshseq::{Spectrum, SpectrumOptions, SpectrumProgress};
+use meshseq::{FactorStage, Spectrum, SpectrumOptions, SpectrumProgress};
 
 /// Options of meshseq_spectrum_new(). Initialise with meshseq_spectrum_options_default(),
 /// then change fields. Read during the call only.
@@ -71,8 +71,19 @@ impl meshseq_spectrum_options {
     }
 }
 
-/// Passed to the spectrum's progress callback after every block step; the pointer is valid
-/// during the callback only.
+/// meshseq_spectrum_progress.stage: the ordering and symbolic analysis of -W - sigma M
+/// (`done` of `total` = 2, as MESHSEQ_FACTOR_STAGE_ANALYSIS).
+pub const MESHSEQ_SPECTRUM_STAGE_ANALYSIS: u32 = 0;
+/// meshseq_spectrum_progress.stage: its numeric factorisation (`done` of `total`, as
+/// MESHSEQ_FACTOR_STAGE_NUMERIC).
+pub const MESHSEQ_SPECTRUM_STAGE_NUMERIC: u32 = 1;
+/// meshseq_spectrum_progress.stage: a block Lanczos step finished (`done` = `total` = 0).
+pub const MESHSEQ_SPECTRUM_STAGE_ITERATION: u32 = 2;
+
+/// Passed to the spectrum's progress callback through the factorisation of -W - sigma M (stages
+/// MESHSEQ_SPECTRUM_STAGE_ANALYSIS, MESHSEQ_SPECTRUM_STAGE_NUMERIC; the counts are then 0) and
+/// after every block step (MESHSEQ_SPECTRUM_STAGE_ITERATION); the pointer is valid during the
+/// callback only.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct meshseq_spectrum_progress {
@@ -86,6 +97,12 @@ pub struct meshseq_spectrum_progress {
     pub converged: usize,
     /// Pairs wanted (k).
     pub wanted: usize,
+    /// A MESHSEQ_SPECTRUM_STAGE_* value.
+    pub stage: u32,
+    /// Units of the factorisation stage done (0 after a block step).
+    pub done: usize,
+    /// Units of the factorisation stage in all (0 after a block step).
+    pub total: usize,
 }
 
 /// Spectrum progress callback: return 0 to go on, any other value to cancel (the call then
@@ -178,7 +195,8 @@ pub extern "C" fn meshseq_spectrum_options_default(
 /// @param laplacian The Laplacian (borrowed for the call, not changed; the spectrum keeps what it
 ///                  needs, so the Laplacian may be freed first). Must not be NULL.
 /// @param opts      Options (read during the call only), or NULL for the defaults.
-/// @param progress  Called after every block step, or NULL; see meshseq_spectrum_progress_fn.
+/// @param progress  Called through the factorisation and after every block step, or NULL; see
+///                  meshseq_spectrum_progress and meshseq_spectrum_progress_fn.
 /// @param user_data Passed to `progress` as is; never dereferenced by the library. May be NULL.
 /// @param stats     Out (may be NULL): what the computation did; its struct_size must be set by the
 ///                  caller (fields beyond it are not written). Written only on success.
@@ -207,12 +225,26 @@ pub extern "C" fn meshseq_spectrum_new(
         let user = UserData(user_data);
         let mut forward = move |p: SpectrumProgress| -> bool {
             let Some(f) = progress else { return true };
+            let (stage, done, total) = match p.factor {
+                Some(f) => (
+                    match f.stage {
+                        FactorStage::Analysis => MESHSEQ_SPECTRUM_STAGE_ANALYSIS,
+                        FactorStage::Numeric => MESHSEQ_SPECTRUM_STAGE_NUMERIC,
+                    },
+                    f.done,
+                    f.total,
+                ),
+                None => (MESHSEQ_SPECTRUM_STAGE_ITERATION, 0, 0),
+            };
             let c = meshseq_spectrum_progress {
                 steps: p.steps,
                 restarts: p.restarts,
                 solves: p.solves,
                 converged: p.converged,
                 wanted: p.wanted,
+                stage,
+                done,
+                total,
             };
             // SAFETY: the caller's callback, called with its own user_data and a
             // pointer to a live struct, as documented.

@@ -5,7 +5,10 @@
 use std::io::IsTerminal;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use meshseq::{Progress, SpectrumProgress};
+use meshseq::{
+    FactorProgress, FactorStage, LaplacianStage, Progress, SmoothingProgress, SmoothingStage,
+    SpectrumProgress,
+};
 
 /// A bar over the iteration limit; hidden unless stderr is a terminal.
 pub struct IterationBar {
@@ -73,13 +76,17 @@ impl PairsBar {
         PairsBar { bar }
     }
 
-    /// Shows one block step's numbers; always lets the solver go on.
+    /// Shows the factorisation's stage, or one block step's numbers; always
+    /// lets the solver go on.
     pub fn update(&self, p: SpectrumProgress) -> bool {
         self.bar.set_position(p.converged as u64);
-        self.bar.set_message(format!(
-            "{} steps, {} restarts, {} solves",
-            p.steps, p.restarts, p.solves
-        ));
+        self.bar.set_message(match p.factor {
+            Some(f) => factorising(f),
+            None => format!(
+                "{} steps, {} restarts, {} solves",
+                p.steps, p.restarts, p.solves
+            ),
+        });
         true
     }
 
@@ -89,7 +96,7 @@ impl PairsBar {
     }
 }
 
-/// A bar over a fixed number of steps (smoothing); hidden unless stderr is a
+/// A bar over a smoothing's steps; hidden unless stderr is a
 /// terminal.
 pub struct StepBar {
     bar: ProgressBar,
@@ -108,7 +115,7 @@ impl StepBar {
         );
         // The template is a constant, so it always parses.
         if let Ok(style) =
-            ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} steps  {elapsed}")
+            ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} steps  {elapsed}  {msg}")
         {
             bar.set_style(style.progress_chars("=> "));
         }
@@ -117,14 +124,33 @@ impl StepBar {
         StepBar { bar }
     }
 
-    /// Shows `done` finished steps; always lets the work go on.
-    pub fn update(&self, done: usize) -> bool {
-        self.bar.set_position(done as u64);
+    /// Shows a smoothing's finished steps and what the current one is doing;
+    /// always lets the work go on.
+    pub fn update(&self, p: SmoothingProgress) -> bool {
+        self.bar.set_position(p.steps_done as u64);
+        self.bar.set_message(match p.stage {
+            SmoothingStage::Steps => String::new(),
+            SmoothingStage::Operator(o) => match o.stage {
+                LaplacianStage::Measures => {
+                    format!("operator: intervals {}/{}", o.done, o.total)
+                }
+                LaplacianStage::Matrices => "operator: matrices".to_string(),
+            },
+            SmoothingStage::Factor(f) => factorising(f),
+        });
         true
     }
 
     /// Removes the bar.
     pub fn finish(&self) {
         self.bar.finish_and_clear();
+    }
+}
+
+/// A factorisation's stage, for a bar's message.
+fn factorising(f: FactorProgress) -> String {
+    match f.stage {
+        FactorStage::Analysis => format!("factorising: analysis {}/{}", f.done, f.total),
+        FactorStage::Numeric => format!("factorising: numeric {}/{}", f.done, f.total),
     }
 }

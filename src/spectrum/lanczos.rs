@@ -195,7 +195,25 @@ pub(super) fn run(
             free: None,
             n_vertices,
         };
-        let factor = Factor::new(&spec, &opts.factor)?;
+        let factor = match progress.as_mut() {
+            Some(cb) => Factor::new_with_progress(&spec, &opts.factor, &mut |f| {
+                cb(SpectrumProgress {
+                    factor: Some(f),
+                    steps: 0,
+                    restarts: 0,
+                    solves: 0,
+                    converged: nl,
+                    wanted: k,
+                })
+            })
+            .map_err(|e| match e.kind() {
+                ErrorKind::Cancelled => {
+                    Error::new(ErrorKind::Cancelled, format!("spectrum: {}", e.message()))
+                }
+                _ => e,
+            })?,
+            None => Factor::new(&spec, &opts.factor)?,
+        };
         report.factor_seconds = t.elapsed().as_secs_f64();
         let mut op = Shifted {
             factor,
@@ -265,6 +283,7 @@ pub(super) fn run(
             report.steps += 1;
             if let Some(cb) = progress.as_mut() {
                 let state = SpectrumProgress {
+                    factor: None,
                     steps: report.steps,
                     restarts: report.restarts,
                     solves: op.solves,

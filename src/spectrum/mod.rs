@@ -42,7 +42,7 @@ mod lanczos;
 mod uses;
 
 use crate::error::{Error, ErrorKind, Result};
-use crate::factor::FactorOptions;
+use crate::factor::{FactorOptions, FactorProgress};
 use crate::operator::Laplacian;
 use crate::sparse::CsrMatrix;
 
@@ -126,10 +126,16 @@ impl SpectrumOptions {
     }
 }
 
-/// Reported to the progress callback after every block step; returning
-/// `false` cancels ([`ErrorKind::Cancelled`]).
+/// Reported to the progress callback while the shifted matrix is
+/// factorised (with [`factor`](Self::factor) set) and after every block step;
+/// returning `false` cancels ([`ErrorKind::Cancelled`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SpectrumProgress {
+    /// `Some` while `-W - sigma M` is factorised (before the first block
+    /// step): the factorisation's stage and units, reported as
+    /// [`Factor::new_with_progress`](crate::Factor::new_with_progress)
+    /// reports them; the counts below are then 0. `None` after a block step.
+    pub factor: Option<FactorProgress>,
     /// Block Lanczos steps done.
     pub steps: usize,
     /// Thick restarts done.
@@ -194,6 +200,11 @@ pub struct Spectrum {
 
 impl Spectrum {
     /// The `k` smallest eigenpairs of an operator's `-W phi = lambda M phi`.
+    ///
+    /// `progress` is called sequentially on the calling thread: through the
+    /// factorisation of `-W - sigma M` (each of its reports, with
+    /// [`SpectrumProgress::factor`] set), then after every block step;
+    /// returning `false` at any of them cancels.
     ///
     /// Errors: [`ErrorKind::InvalidArgument`] for bad options
     /// ([`SpectrumOptions::validate`]) or a zero mass (naming frame and

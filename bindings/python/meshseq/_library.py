@@ -146,6 +146,9 @@ class SpectrumProgress(ctypes.Structure):
         ("solves", c_size_t),
         ("converged", c_size_t),
         ("wanted", c_size_t),
+        ("stage", c_uint32),
+        ("done", c_size_t),
+        ("total", c_size_t),
     ]
 
 
@@ -181,7 +184,13 @@ class SmoothingOptions(ctypes.Structure):
 
 
 class SmoothingProgress(ctypes.Structure):
-    _fields_ = [("steps_done", c_size_t), ("steps_total", c_size_t)]
+    _fields_ = [
+        ("steps_done", c_size_t),
+        ("steps_total", c_size_t),
+        ("stage", c_uint32),
+        ("done", c_size_t),
+        ("total", c_size_t),
+    ]
 
 
 PROGRESS_FN = ctypes.CFUNCTYPE(c_int32, c_void_p, P(ArapProgress))

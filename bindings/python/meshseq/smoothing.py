@@ -14,14 +14,24 @@ from .laplacian import _DEGENERATE, _SPATIAL_DUAL, _choice
 from .sequence import Sequence
 
 
+_SMOOTHING_STAGES = ("steps", "measures", "matrices", "analysis", "numeric")
+
+
 @dataclass(frozen=True)
 class SmoothingProgress:
     """Passed to a progress callable before the first implicit step
-    (``steps_done`` 0) and after each one (``steps_total`` is ``iterations``,
-    0 when ``strength`` is 0 and nothing is done)."""
+    (``steps_done`` 0) and after each one (``stage`` ``"steps"``;
+    ``steps_total`` is ``iterations``, 0 when ``strength`` is 0 and nothing is
+    done), and inside each step that assembles and factorises: ``stage``
+    ``"measures"`` and ``"matrices"`` (the operator on the current result),
+    then ``"analysis"`` and ``"numeric"`` (the factorisation), ``done`` of
+    ``total`` units of the stage."""
 
     steps_done: int
     steps_total: int
+    stage: str = "steps"
+    done: int = 0
+    total: int = 0
 
 
 def smooth(sequence, strength=1.0, beta=1.0, iterations=1, reassemble=True,
@@ -73,7 +83,9 @@ def smooth(sequence, strength=1.0, beta=1.0, iterations=1, reassemble=True,
     hv = _held(held_vertices, "held_vertices")
     hf = _held(held_frames, "held_frames")
     callback = ProgressCallback(L.SMOOTHING_PROGRESS_FN, progress,
-                                lambda p: SmoothingProgress(p.steps_done, p.steps_total))
+                                lambda p: SmoothingProgress(p.steps_done, p.steps_total,
+                                                            _SMOOTHING_STAGES[p.stage],
+                                                            p.done, p.total))
     out = out_handle()
     status = lib.meshseq_smooth(
         sequence._handle(), ctypes.byref(opts),

@@ -32,15 +32,24 @@ def _real(a, name):
     return a
 
 
+_SPECTRUM_STAGES = ("analysis", "numeric", "iteration")
+
+
 @dataclass(frozen=True)
 class SpectrumProgress:
-    """Passed to a progress callable after every block Lanczos step."""
+    """Passed to a progress callable through the factorisation of
+    ``-W - sigma M`` (``stage`` ``"analysis"`` then ``"numeric"``, ``done`` of
+    ``total`` units, the counts 0) and after every block Lanczos step
+    (``stage`` ``"iteration"``, ``done`` and ``total`` 0)."""
 
     steps: int
     restarts: int
     solves: int
     converged: int
     wanted: int
+    stage: str = "iteration"
+    done: int = 0
+    total: int = 0
 
 
 @dataclass(frozen=True)
@@ -111,7 +120,8 @@ class Spectrum(Handle):
         stats.struct_size = ctypes.sizeof(L.SpectrumStats)
         callback = ProgressCallback(
             L.SPECTRUM_PROGRESS_FN, progress,
-            lambda p: SpectrumProgress(p.steps, p.restarts, p.solves, p.converged, p.wanted))
+            lambda p: SpectrumProgress(p.steps, p.restarts, p.solves, p.converged, p.wanted,
+                                       _SPECTRUM_STAGES[p.stage], p.done, p.total))
         out = out_handle()
         status = lib.meshseq_spectrum_new(laplacian._handle(), ctypes.byref(opts),
                                           callback.c_callback, None, ctypes.byref(stats),

@@ -80,7 +80,15 @@ def test_progress_sees_every_step(meshseq, noisy):
     for reassemble in (True, False):
         seen = []
         seq.smoothed(strength=0.5, iterations=3, reassemble=reassemble, progress=seen.append)
-        assert [(p.steps_done, p.steps_total) for p in seen] == [(j, 3) for j in range(4)]
+        between = [(p.steps_done, p.steps_total) for p in seen if p.stage == "steps"]
+        assert between == [(j, 3) for j in range(4)]
+        # Inside each step that assembles: the operator, then its factorisation.
+        for step in range(3):
+            stages = [p.stage for p in seen if p.steps_done == step and p.stage != "steps"]
+            distinct = [s for i, s in enumerate(stages) if i == 0 or stages[i - 1] != s]
+            expected = ["measures", "matrices", "analysis", "numeric"]
+            assert distinct == (expected if reassemble or step == 0 else []), (step, distinct)
+        assert all(0 <= p.done <= p.total for p in seen)
     seen = []
     seq.smoothed(strength=0.0, progress=seen.append)
     assert all(p.steps_total == 0 for p in seen)
@@ -102,7 +110,7 @@ def test_a_progress_exception_cancels_and_is_reraised(meshseq, noisy):
     with pytest.raises(Stop) as info:
         seq.smoothed(iterations=3, progress=boom)
     assert isinstance(info.value.__cause__, meshseq.CancelledError)
-    assert seen == [0, 1]
+    assert seen[-1] == 1 and set(seen[:-1]) == {0}
     with pytest.raises(meshseq.CancelledError):
         meshseq.smooth(seq, progress=lambda p: True)
 

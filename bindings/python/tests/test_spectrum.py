@@ -31,6 +31,12 @@ def test_eigenpairs_are_sorted_orthonormal_and_solve_the_problem(meshseq, operat
     W, m = lap.W, lap.mass
     seen = []
     with meshseq.Spectrum(lap, K_PAIRS, progress=seen.append) as s:
+        # The factorisation reports first, then every block step.
+        stages = [p.stage for p in seen]
+        n_factor = stages.index("iteration")
+        assert set(stages[:n_factor]) == {"analysis", "numeric"}
+        assert set(stages[n_factor:]) == {"iteration"}
+        assert len(seen) - n_factor == s.stats.steps
         assert (s.n, s.k) == (lap.n, K_PAIRS) == (66 * 4, K_PAIRS)
         lam, phi = s.eigenvalues, s.eigenvectors
         st = s.stats
@@ -133,7 +139,8 @@ def test_a_progress_exception_cancels_and_is_reraised(meshseq, operator):
     with pytest.raises(Stop) as info:
         meshseq.Spectrum(lap, K_PAIRS, progress=boom)
     assert isinstance(info.value.__cause__, meshseq.CancelledError)
-    assert len(calls) == 1  # the first step cancelled it
+    assert len(calls) == 1  # the first report (of the factorisation) cancelled it
+    assert calls[0].stage == "analysis" and calls[0].steps == 0
     with pytest.raises(meshseq.CancelledError) as info:
         meshseq.Spectrum(lap, K_PAIRS, progress=lambda p: p.steps >= 1)
     assert info.value.status_name == "MESHSEQ_ERR_CANCELLED"

@@ -182,39 +182,45 @@ fn smoothing_matches_the_library_and_checks_its_arguments() {
     meshseq_sequence_free(seq);
 }
 
-/// What the callback below saw, and when it cancels.
+/// What the callback below saw (steps done, steps total, stage, done,
+/// total), and at which call it cancels.
 struct Steps {
-    seen: Vec<(usize, usize)>,
+    seen: Vec<(usize, usize, u32, usize, usize)>,
     cancel_at: usize,
 }
 
 unsafe extern "C" fn record_steps(user: *mut c_void, p: *const meshseq_smoothing_progress) -> i32 {
     // SAFETY: the test passes a live Steps and the library a live struct.
     let (steps, p) = unsafe { (&mut *user.cast::<Steps>(), *p) };
-    steps.seen.push((p.steps_done, p.steps_total));
-    i32::from(p.steps_done >= steps.cancel_at)
+    steps
+        .seen
+        .push((p.steps_done, p.steps_total, p.stage, p.done, p.total));
+    i32::from(steps.seen.len() > steps.cancel_at)
 }
 
 #[test]
-fn progress_reports_each_step_and_cancel_writes_nothing() {
+fn progress_reports_each_step_and_its_stages_and_cancel_writes_nothing() {
     let bar = BarShape {
         n_around: 8,
         n_along: 6,
         ..Default::default()
     };
     let seq = sequence_handle(&bar.bending_sequence(4, 1.0).unwrap());
-    let opts = meshseq_smoothing_options {
-        strength: 0.1,
-        iterations: 2,
+    let mut opts = meshseq_smoothing_options {
+        struct_size: 0,
         ..Default::default()
     };
-    let mut steps = Steps {
-        seen: Vec::new(),
-        cancel_at: usize::MAX,
-    };
-    let mut out = ptr::null_mut();
-    assert_eq!(
-        meshseq_smooth(
+    assert_eq!(meshseq_smoothing_options_default(&mut opts), MESHSEQ_OK);
+    opts.strength = 0.1;
+    opts.iterations = 2;
+    opts.reassemble = 1;
+    let run = |cancel_at: usize| {
+        let mut steps = Steps {
+            seen: Vec::new(),
+            cancel_at,
+        };
+        let mut out = ptr::null_mut();
+        let status = meshseq_smooth(
             seq,
             &opts,
             ptr::null(),
@@ -223,38 +229,63 @@ fn progress_reports_each_step_and_cancel_writes_nothing() {
             0,
             Some(record_steps),
             (&raw mut steps).cast(),
-            &mut out
-        ),
-        MESHSEQ_OK,
-        "{}",
-        last_message()
-    );
-    assert_eq!(steps.seen, [(0, 2), (1, 2), (2, 2)]);
+            &mut out,
+        );
+        (status, out, steps.seen)
+    };
+    let (status, out, seen) = run(usize::MAX);
+    assert_eq!(status, MESHSEQ_OK, "{}", last_message());
     assert!(!out.is_null());
     meshseq_sequence_free(out);
-    for cancel_at in [0, 1] {
-        let mut steps = Steps {
-            seen: Vec::new(),
-            cancel_at,
-        };
-        let mut out = ptr::null_mut();
+    let between: Vec<_> = seen
+        .iter()
+        .filter(|p| p.2 == MESHSEQ_SMOOTHING_STAGE_STEPS)
+        .map(|p| (p.0, p.1, p.3, p.4))
+        .collect();
+    assert_eq!(between, [(0, 2, 0, 0), (1, 2, 0, 0), (2, 2, 0, 0)]);
+    // Each step (reassembling) goes through the four stages in order.
+    for step in 0..2 {
+        let stages: Vec<u32> = seen
+            .iter()
+            .filter(|p| p.0 == step && p.2 != MESHSEQ_SMOOTHING_STAGE_STEPS)
+            .map(|p| p.2)
+            .collect();
+        let mut distinct = stages.clone();
+        distinct.dedup();
         assert_eq!(
-            meshseq_smooth(
-                seq,
-                &opts,
-                ptr::null(),
-                0,
-                ptr::null(),
-                0,
-                Some(record_steps),
-                (&raw mut steps).cast(),
-                &mut out
-            ),
-            MESHSEQ_ERR_CANCELLED
+            distinct,
+            [
+                MESHSEQ_SMOOTHING_STAGE_MEASURES,
+                MESHSEQ_SMOOTHING_STAGE_MATRICES,
+                MESHSEQ_SMOOTHING_STAGE_ANALYSIS,
+                MESHSEQ_SMOOTHING_STAGE_NUMERIC
+            ],
+            "step {step}"
         );
+    }
+    assert!(seen.iter().all(|p| p.3 <= p.4));
+    // Cancel at every report: nothing written, the message names the step
+    // (and, inside one, the stage).
+    for (at, p) in seen.iter().enumerate() {
+        let (status, out, seen) = run(at);
+        assert_eq!(status, MESHSEQ_ERR_CANCELLED, "report {at}");
         assert!(out.is_null());
-        assert_eq!(steps.seen.len(), cancel_at + 1);
-        assert!(last_message().contains("cancelled"), "{}", last_message());
+        assert_eq!(seen.len(), at + 1);
+        let m = last_message();
+        let expected = match p.2 {
+            MESHSEQ_SMOOTHING_STAGE_STEPS => format!("after step {} of 2", p.0),
+            MESHSEQ_SMOOTHING_STAGE_MEASURES => "measures stage".to_string(),
+            MESHSEQ_SMOOTHING_STAGE_MATRICES => "matrices stage".to_string(),
+            MESHSEQ_SMOOTHING_STAGE_ANALYSIS => "analysis stage".to_string(),
+            _ => "numeric stage".to_string(),
+        };
+        assert!(m.contains(&expected), "report {at}: {m}");
+        if p.2 != MESHSEQ_SMOOTHING_STAGE_STEPS {
+            assert!(
+                m.contains(&format!("smoothing step {} of 2", p.0 + 1)),
+                "{m}"
+            );
+        }
     }
     meshseq_sequence_free(seq);
 }

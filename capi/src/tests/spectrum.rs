@@ -45,13 +45,40 @@ fn options(k: usize) -> meshseq_spectrum_options {
     o
 }
 
+/// Counts the block steps (reports after one); the factorisation's reports
+/// come before them, with every count 0.
 unsafe extern "C" fn count_steps(user: *mut c_void, p: *const meshseq_spectrum_progress) -> i32 {
     // SAFETY: the test passes a live usize and the library a live struct.
     unsafe {
-        *user.cast::<usize>() += 1;
-        assert_eq!((*p).wanted, 8);
+        let steps = &mut *user.cast::<usize>();
+        let p = &*p;
+        assert_eq!(p.wanted, 8);
+        if p.stage == MESHSEQ_SPECTRUM_STAGE_ITERATION {
+            *steps += 1;
+            assert_eq!(p.steps, *steps);
+            assert_eq!((p.done, p.total), (0, 0));
+        } else {
+            assert_eq!(*steps, 0, "a factorisation report after a block step");
+            assert!(p.done <= p.total && p.total > 0);
+            assert_eq!((p.steps, p.solves), (0, 0));
+        }
     }
     0
+}
+
+/// What a callback that cancels at its `cancel_at`-th call saw.
+struct CancelAt {
+    calls: usize,
+    cancel_at: usize,
+    stages: Vec<u32>,
+}
+
+unsafe extern "C" fn cancel_at(user: *mut c_void, p: *const meshseq_spectrum_progress) -> i32 {
+    // SAFETY: the test passes a live CancelAt and the library a live struct.
+    let (c, p) = unsafe { (&mut *user.cast::<CancelAt>(), &*p) };
+    c.stages.push(p.stage);
+    c.calls += 1;
+    i32::from(c.calls > c.cancel_at)
 }
 
 unsafe extern "C" fn cancel(_user: *mut c_void, _p: *const meshseq_spectrum_progress) -> i32 {
@@ -252,6 +279,75 @@ fn bad_options_cancel_and_restart_limit_are_errors() {
         MESHSEQ_ERR_INVALID_ARGUMENT
     );
     assert!(sp.is_null());
+    meshseq_laplacian_free(lap);
+}
+
+#[test]
+fn the_factorisation_reports_its_stages_and_cancels_in_each() {
+    let seq = bar();
+    let lap = laplacian_handle(&seq);
+    let opts = options(8);
+    let mut all = CancelAt {
+        calls: 0,
+        cancel_at: usize::MAX,
+        stages: Vec::new(),
+    };
+    let mut sp = ptr::null_mut();
+    assert_eq!(
+        meshseq_spectrum_new(
+            lap,
+            &opts,
+            Some(cancel_at),
+            (&mut all as *mut CancelAt).cast(),
+            ptr::null_mut(),
+            &mut sp
+        ),
+        MESHSEQ_OK
+    );
+    meshseq_spectrum_free(sp);
+    let n_factor = all
+        .stages
+        .iter()
+        .take_while(|&&s| s != MESHSEQ_SPECTRUM_STAGE_ITERATION)
+        .count();
+    assert!(all.stages[..n_factor].contains(&MESHSEQ_SPECTRUM_STAGE_ANALYSIS));
+    assert!(all.stages[..n_factor].contains(&MESHSEQ_SPECTRUM_STAGE_NUMERIC));
+    assert!(
+        all.stages[n_factor..]
+            .iter()
+            .all(|&s| s == MESHSEQ_SPECTRUM_STAGE_ITERATION)
+    );
+    for at in 0..n_factor {
+        let mut c = CancelAt {
+            calls: 0,
+            cancel_at: at,
+            stages: Vec::new(),
+        };
+        let mut sp = ptr::null_mut();
+        assert_eq!(
+            meshseq_spectrum_new(
+                lap,
+                &opts,
+                Some(cancel_at),
+                (&mut c as *mut CancelAt).cast(),
+                ptr::null_mut(),
+                &mut sp
+            ),
+            MESHSEQ_ERR_CANCELLED
+        );
+        assert!(sp.is_null());
+        assert_eq!(c.calls, at + 1);
+        let stage = if all.stages[at] == MESHSEQ_SPECTRUM_STAGE_ANALYSIS {
+            "analysis stage"
+        } else {
+            "numeric stage"
+        };
+        let m = last_message();
+        assert!(
+            m.contains("spectrum: factorisation cancelled") && m.contains(stage),
+            "{m}"
+        );
+    }
     meshseq_laplacian_free(lap);
 }
 

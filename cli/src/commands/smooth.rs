@@ -56,7 +56,7 @@ pub fn run(args: &SmoothArgs) -> CliResult<()> {
         frames: &args.hold_frames,
     };
     let bar = StepBar::new("smooth", args.iterations);
-    let smoothed = smooth_with_progress(&seq, &options, &held, &mut |done, _| bar.update(done));
+    let smoothed = smooth_with_progress(&seq, &options, &held, &mut |p| bar.update(p));
     bar.finish();
     let smoothed = smoothed?;
     let total_seconds = start.elapsed().as_secs_f64();
