@@ -108,17 +108,24 @@ fn nan<const N: usize>() -> Mat<N> {
 /// `s` times a power of two bringing its largest entry near 1 when it is far
 /// from it (`s` itself otherwise); `None` when an entry is not finite.
 fn unit_scale<const N: usize>(s: &Mat<N>) -> Option<Mat<N>> {
-    let largest = s.iter().flatten().map(|x| x.abs()).fold(0.0, f64::max);
-    if !largest.is_finite() || s.iter().flatten().any(|x| x.is_nan()) {
+    // The largest biased exponent field of the entries (NaN and inf have
+    // the largest one, 0x7ff), and whether any entry is not finite.
+    let mut field = 0u64;
+    for x in s.iter().flatten() {
+        field = field.max((x.to_bits() >> 52) & 0x7ff);
+    }
+    if field == 0x7ff {
         return None;
     }
+    // A normal largest entry lies in [2^e, 2^(e+1)), e = field - 1023.
+    if field != 0 && (field as i32 - 1023).abs() <= SCALE_EXPONENT {
+        return Some(*s);
+    }
+    let largest = s.iter().flatten().map(|x| x.abs()).fold(0.0, f64::max);
     if largest == 0.0 {
         return Some(*s);
     }
     let exponent = largest.log2().floor() as i32;
-    if exponent.abs() <= SCALE_EXPONENT {
-        return Some(*s);
-    }
     // Two steps, each an exact power of two in range (the largest entry of a
     // subnormal matrix needs up to 2^1074).
     let half = 2f64.powi(-exponent / 2);
@@ -182,10 +189,7 @@ fn jacobi_rotation<const N: usize>(s: &Mat<N>, warm: &mut Mat<N>) -> Option<Mat<
     let mut converged = false;
     for _ in 0..MAX_SWEEPS {
         // Largest |tan| of this sweep's rotation angles (0: none needed).
-        let mut largest_turn = 0.0f64;
-        for &(i, j) in pair_order::<N>() {
-            largest_turn = largest_turn.max(orthogonalise_pair(&mut a, &mut v, &mut sq, i, j));
-        }
+        let largest_turn = sweep(&mut a, &mut v, &mut sq);
         sq = std::array::from_fn(|j| dot(&a[j], &a[j]));
         // Jacobi converges quadratically: after a sweep of angles below
         // FINAL_TURN what is left is below the orthogonality threshold, so
@@ -225,13 +229,22 @@ fn jacobi_rotation<const N: usize>(s: &Mat<N>, warm: &mut Mat<N>) -> Option<Mat<
     Some(r)
 }
 
-/// The pairs of one sweep. For N = 4 in parallel ordering: consecutive pairs
-/// (0,1),(2,3) etc. touch different columns, so the CPU overlaps their
-/// (latency-bound: div, sqrt, div) rotation angles (measured ~25% faster).
-fn pair_order<const N: usize>() -> &'static [(usize, usize)] {
+/// One sweep over the column pairs; returns the largest `|tan|` of its
+/// rotation angles (0: none needed). For N = 4 in parallel ordering:
+/// consecutive pairs (0,1),(2,3) etc. touch different columns, so the CPU
+/// overlaps their (latency-bound: div, sqrt, div) rotation angles (measured
+/// ~25% faster). Written out pair by pair so that every column index is a
+/// constant and the columns stay in registers.
+#[inline(always)]
+fn sweep<const N: usize>(a: &mut [[f64; N]; N], v: &mut [[f64; N]; N], sq: &mut [f64; N]) -> f64 {
+    let mut turn = |i, j| orthogonalise_pair(a, v, sq, i, j);
     match N {
-        3 => &[(0, 1), (0, 2), (1, 2)],
-        4 => &[(0, 1), (2, 3), (0, 2), (1, 3), (0, 3), (1, 2)],
+        3 => turn(0, 1).max(turn(0, 2)).max(turn(1, 2)),
+        4 => {
+            let t = turn(0, 1).max(turn(2, 3));
+            let t = t.max(turn(0, 2)).max(turn(1, 3));
+            t.max(turn(0, 3)).max(turn(1, 2))
+        }
         _ => unimplemented!("best rotations are implemented for N = 3 and 4"),
     }
 }
@@ -239,7 +252,7 @@ fn pair_order<const N: usize>() -> &'static [(usize, usize)] {
 /// One Jacobi rotation making columns `i` and `j` of `a` orthogonal (applied
 /// to `v` too; `sq` holds the squared column norms). Returns `|tan|` of the
 /// rotation angle, 0 when the pair was orthogonal already.
-#[inline]
+#[inline(always)]
 fn orthogonalise_pair<const N: usize>(
     a: &mut [[f64; N]; N],
     v: &mut [[f64; N]; N],
