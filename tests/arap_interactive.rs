@@ -217,6 +217,43 @@ fn reset_makes_the_next_deform_cold_and_readding_handles_rebuilds() {
     );
 }
 
+/// The host's recipe for a drag (docs/BENCHMARKS.md): the plain iteration
+/// while the mouse moves, the accelerated one on release. Switching
+/// `anderson` with `set_options` keeps both factorisations and the warm
+/// start, and the release deform goes on from the last drag step.
+#[test]
+fn switching_the_acceleration_between_deforms_keeps_the_factorisations() {
+    let seq = bar(5);
+    let mut s = drag_session(&seq, ArapOptions::default(), (0, 4), 2, 0.0);
+    s.deform(None).unwrap();
+    s.set_options(ArapOptions {
+        anderson: 0,
+        ..ArapOptions::default()
+    })
+    .unwrap();
+    for step in 1..=4 {
+        let handles = drag_handles(seq.frame(2), step as f64 / 4.0);
+        s.set_key_frame_targets(2, &targets(&handles)).unwrap();
+        let st = s.deform(None).unwrap();
+        assert_eq!((st.factor_seconds, st.key_frame_factor_seconds), (0.0, 0.0));
+        assert_eq!(st.anderson_accepted + st.anderson_rejected, 0);
+    }
+    let dragged = s.positions().to_vec();
+    s.set_options(ArapOptions::default()).unwrap();
+    let release = s.deform(None).unwrap();
+    assert_eq!(
+        (release.factor_seconds, release.key_frame_factor_seconds),
+        (0.0, 0.0)
+    );
+    assert!(release.anderson_accepted > 0, "{release:?}");
+    // Warm: the release starts where the drag ended, so its objective
+    // starts no higher than a cold solve of the same targets starts.
+    let mut cold = drag_session(&seq, ArapOptions::default(), (0, 4), 2, 1.0);
+    let cold_stats = cold.deform(None).unwrap();
+    assert!(release.objective[0] <= cold_stats.objective[0]);
+    assert!(max_distance(&dragged, s.positions()) > 0.0);
+}
+
 #[test]
 fn a_warm_start_never_raises_the_objective() {
     // A whole-frame key frame: the targets of the space-time stage are the

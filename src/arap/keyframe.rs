@@ -135,10 +135,39 @@ pub struct FrameEditor {
     prepared: Prepared,
     /// The SR-ARAP term, `None` for ARAP.
     smoothness: Option<RotationSmoothness>,
+    iteration: Iteration,
+}
+
+/// How a [`FrameEditor`] iterates: what its factorisation does not depend on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Iteration {
     tolerance: f64,
     objective_tolerance: f64,
     max_iterations: usize,
     anderson: usize,
+}
+
+impl Iteration {
+    /// The settings of `options` for the frame `rest`, checked (the default
+    /// tolerance is relative to the frame's bounding-box diagonal).
+    fn new(rest: &[Vec3], options: &FrameEditOptions) -> Result<Iteration> {
+        let tolerance = options.tolerance.unwrap_or_else(|| {
+            let (lo, hi) = geometry::bounding_box(rest);
+            DEFAULT_RELATIVE_TOLERANCE * geometry::norm(geometry::sub(hi, lo))
+        });
+        check_tolerance(tolerance)?;
+        let objective_tolerance = options
+            .objective_tolerance
+            .unwrap_or(DEFAULT_OBJECTIVE_TOLERANCE);
+        check_tolerance(objective_tolerance)?;
+        check_anderson(options.anderson)?;
+        Ok(Iteration {
+            tolerance,
+            objective_tolerance,
+            max_iterations: options.max_iterations,
+            anderson: options.anderson,
+        })
+    }
 }
 
 impl FrameEditor {
@@ -212,16 +241,7 @@ impl FrameEditor {
         let describe = |r: usize| format!("vertex {}", region.vertices[r]);
         let prepared = Prepared::new(graph, anchors, kappa, None, &describe, progress)
             .map_err(|e| name_kappa(e, kappa, options.kappa.is_none()))?;
-        let tolerance = options.tolerance.unwrap_or_else(|| {
-            let (lo, hi) = geometry::bounding_box(rest);
-            DEFAULT_RELATIVE_TOLERANCE * geometry::norm(geometry::sub(hi, lo))
-        });
-        check_tolerance(tolerance)?;
-        let objective_tolerance = options
-            .objective_tolerance
-            .unwrap_or(DEFAULT_OBJECTIVE_TOLERANCE);
-        check_tolerance(objective_tolerance)?;
-        check_anderson(options.anderson)?;
+        let iteration = Iteration::new(rest, options)?;
         let smoothness = match options.method {
             KeyFrameMethod::Arap => None,
             KeyFrameMethod::SrArap { alpha } => {
@@ -235,11 +255,16 @@ impl FrameEditor {
             anchor_source,
             prepared,
             smoothness,
-            tolerance,
-            objective_tolerance,
-            max_iterations: options.max_iterations,
-            anderson: options.anderson,
+            iteration,
         })
+    }
+
+    /// Replaces the iteration's settings with those of `options` (its
+    /// tolerances, iteration limit and Anderson history; the other fields
+    /// are ignored), keeping the factorisation. Nothing changes on error.
+    pub(crate) fn set_iteration(&mut self, options: &FrameEditOptions) -> Result<()> {
+        self.iteration = Iteration::new(&self.rest, options)?;
+        Ok(())
     }
 
     /// The handle vertices, in the order [`FrameEditor::deform`] takes targets.
@@ -309,12 +334,12 @@ impl FrameEditor {
             targets: &anchor_targets,
             solved: 0..3,
             spatial: 0..3,
-            tolerance: self.tolerance,
-            objective_tolerance: self.objective_tolerance,
+            tolerance: self.iteration.tolerance,
+            objective_tolerance: self.iteration.objective_tolerance,
             start,
-            max_iterations: self.max_iterations,
+            max_iterations: self.iteration.max_iterations,
             rotation_smoothness: self.smoothness.as_ref(),
-            anderson: self.anderson,
+            anderson: self.iteration.anderson,
         };
         let (end, mut stats) = solve(&self.prepared, &input, progress)?;
         stats.check_finite(&end.points, "static ARAP")?;

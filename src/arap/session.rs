@@ -187,11 +187,7 @@ struct EditorKey {
     roi: Option<Vec<u32>>,
     handles: Vec<u32>,
     method: KeyFrameMethod,
-    tolerance: Option<f64>,
-    objective_tolerance: Option<f64>,
-    max_iterations: usize,
     anchor_roi_boundary: bool,
-    anderson: usize,
 }
 
 /// The factorised static editor of one handle key frame, kept across
@@ -797,12 +793,18 @@ impl ArapSession {
                 roi: roi.clone(),
                 handles: handles.iter().map(|h| h.0).collect(),
                 method,
-                tolerance: options.tolerance,
-                objective_tolerance: options.objective_tolerance,
-                max_iterations: options.max_iterations,
                 anchor_roi_boundary: options.anchor_roi_boundary,
-                anderson: options.anderson,
             };
+        // How the editors iterate: changing it keeps their factorisations.
+        let editor_options = |key: &EditorKey| FrameEditOptions {
+            kappa: None,
+            tolerance: options.tolerance,
+            objective_tolerance: options.objective_tolerance,
+            max_iterations: options.max_iterations,
+            anchor_roi_boundary: key.anchor_roi_boundary,
+            method: key.method,
+            anderson: options.anderson,
+        };
         // Drop editors that no longer match their key frame, build missing ones.
         let wanted: Vec<EditorKey> = self
             .key_frames
@@ -817,6 +819,9 @@ impl ArapSession {
             })
             .collect();
         self.editors.retain(|c| wanted.contains(&c.key));
+        for c in &mut self.editors {
+            c.editor.set_iteration(&editor_options(&c.key))?;
+        }
         let mut build_seconds = 0.0;
         for key in wanted {
             if self.editors.iter().any(|c| c.key == key) {
@@ -824,15 +829,7 @@ impl ArapSession {
             }
             let build = Instant::now();
             let frame = key.frame;
-            let editor_options = FrameEditOptions {
-                kappa: None,
-                tolerance: key.tolerance,
-                objective_tolerance: key.objective_tolerance,
-                max_iterations: key.max_iterations,
-                anchor_roi_boundary: key.anchor_roi_boundary,
-                method: key.method,
-                anderson: key.anderson,
-            };
+            let editor_options = editor_options(&key);
             let mut forward = setup
                 .as_deref_mut()
                 .map(|cb| factor_reporter(cb, Some(frame)));
