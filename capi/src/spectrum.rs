@@ -80,8 +80,9 @@ pub const MESHSEQ_SPECTRUM_STAGE_NUMERIC: u32 = 1;
 /// meshseq_spectrum_progress.stage: a block Lanczos step finished (`done` = `total` = 0).
 pub const MESHSEQ_SPECTRUM_STAGE_ITERATION: u32 = 2;
 
-/// Passed to the spectrum's progress callback through the factorisation of -W - sigma M (stages
-/// MESHSEQ_SPECTRUM_STAGE_ANALYSIS, MESHSEQ_SPECTRUM_STAGE_NUMERIC; the counts are then 0) and
+/// Passed to the spectrum's progress callback through the factorisation of -W - sigma M
+/// (stages MESHSEQ_SPECTRUM_STAGE_ANALYSIS, MESHSEQ_SPECTRUM_STAGE_NUMERIC; `steps`,
+/// `restarts` and `solves` are then 0, `converged` counts the kernel's exact pairs) and
 /// after every block step (MESHSEQ_SPECTRUM_STAGE_ITERATION); the pointer is valid during the
 /// callback only.
 #[repr(C)]

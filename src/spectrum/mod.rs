@@ -134,7 +134,8 @@ pub struct SpectrumProgress {
     /// `Some` while `-W - sigma M` is factorised (before the first block
     /// step): the factorisation's stage and units, reported as
     /// [`Factor::new_with_progress`](crate::Factor::new_with_progress)
-    /// reports them; the counts below are then 0. `None` after a block step.
+    /// reports them; `steps`, `restarts` and `solves` are then 0 and
+    /// `converged` counts the kernel's exact pairs. `None` after a block step.
     pub factor: Option<FactorProgress>,
     /// Block Lanczos steps done.
     pub steps: usize,

@@ -39,7 +39,8 @@ _SPECTRUM_STAGES = ("analysis", "numeric", "iteration")
 class SpectrumProgress:
     """Passed to a progress callable through the factorisation of
     ``-W - sigma M`` (``stage`` ``"analysis"`` then ``"numeric"``, ``done`` of
-    ``total`` units, the counts 0) and after every block Lanczos step
+    ``total`` units; ``steps``, ``restarts`` and ``solves`` 0, ``converged``
+    the kernel's exact pairs) and after every block Lanczos step
     (``stage`` ``"iteration"``, ``done`` and ``total`` 0)."""
 
     steps: int
