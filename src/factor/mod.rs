@@ -81,6 +81,12 @@ pub struct FactorOptions {
     /// factorisation. The dense kernels of the solves use the
     /// same `Par`; supernodal solves run independent subtrees on the pool
     /// either way. Results do not depend on the thread count.
+    ///
+    /// Not the default although it measured faster on a quiet machine
+    /// (docs/BENCHMARKS.md): the dense kernel it runs on each worker thread
+    /// allocates a 64 MiB scratch buffer on its first use, infallibly, so
+    /// under an address-space limit the process aborts where the sequential
+    /// factorisation returns [`ErrorKind::OutOfMemory`](crate::ErrorKind).
     pub parallel: bool,
 }
 
