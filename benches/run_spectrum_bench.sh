@@ -7,7 +7,8 @@
 #   benches/run_spectrum_bench.sh K sequence ...
 #
 # Prints the machine load before and after each run. Needs a release build
-# of the CLI (cargo build --release -p meshseq-cli).
+# of the CLI (cargo build --release -p meshseq-cli). MESHSEQ_SCIPY_TOL sets
+# eigsh's tol (default 0, ARPACK's machine precision).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(dirname "$here")"
@@ -36,14 +37,14 @@ print(f"meshseq: n = {r['unknowns']}, spectrum {s['spectrum_total']:.2f} s (fact
       f"max residual {r['max_residual']:.2e}, orthonormality {r['orthonormality_error']:.2e}")
 PY
   echo "load before scipy: $(uptime)"
-  $py "$here/spectrum_scipy.py" "$work/$name.mtx" "$work/$name.mass.mtx" "$k" "$sigma" > "$work/$name-scipy.json"
+  $py "$here/spectrum_scipy.py" "$work/$name.mtx" "$work/$name.mass.mtx" "$k" "$sigma" 1 "${MESHSEQ_SCIPY_TOL:-0}" > "$work/$name-scipy.json"
   echo "load after scipy:  $(uptime)"
   $py - "$work/$name-spectrum/report.json" "$work/$name-scipy.json" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1])); s = json.load(open(sys.argv[2]))
 ours, theirs = r["seconds"]["spectrum_total"], s["median_seconds"]
 dev = max(abs(a - b) / max(abs(b), 1e-300) for a, b in zip(r["eigenvalues"][1:], s["eigenvalues"][1:]))
-print(f"scipy {s['scipy']}: {theirs:.2f} s; max residual {s['max_residual']:.2e}, "
+print(f"scipy {s['scipy']} (tol {s['tol']:g}): {theirs:.2f} s; max residual {s['max_residual']:.2e}, "
       f"orthonormality {s['orthonormality_error']:.2e}")
 print(f"ratio meshseq / scipy = {ours / theirs:.3f}; eigenvalues (past the kernel) agree to {dev:.1e} relative")
 PY

@@ -7,8 +7,9 @@ the way meshseq measures its own:
     ||(-W - lambda M) phi||_{M^-1} / lambda_bound,  phi^T M phi = 1,
     lambda_bound = max_u sum_v |W_uv| / m_u.
 
-Usage: spectrum_scipy.py W.mtx W.mass.mtx K SIGMA [REPEATS]
-Prints one JSON object.
+Usage: spectrum_scipy.py W.mtx W.mass.mtx K SIGMA [REPEATS [TOL]]
+TOL is eigsh's relative accuracy of the Ritz values (default 0: machine
+precision). Prints one JSON object.
 """
 import json
 import sys
@@ -24,6 +25,7 @@ from scipy.sparse.linalg import eigsh
 def main():
     w_path, m_path, k, sigma = sys.argv[1], sys.argv[2], int(sys.argv[3]), float(sys.argv[4])
     repeats = int(sys.argv[5]) if len(sys.argv) > 5 else 1
+    tol = float(sys.argv[6]) if len(sys.argv) > 6 else 0.0
     w = sp.csc_matrix(scipy.io.mmread(w_path))
     m = np.asarray(scipy.io.mmread(m_path)).ravel()
     a = (-w).tocsc()
@@ -32,7 +34,7 @@ def main():
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        values, vectors = eigsh(a, k=k, M=mass, sigma=sigma, which="LM", tol=0)
+        values, vectors = eigsh(a, k=k, M=mass, sigma=sigma, which="LM", tol=tol)
         times.append(time.perf_counter() - t0)
     order = np.argsort(values)
     values, vectors = values[order], vectors[:, order]
@@ -47,6 +49,7 @@ def main():
         "n": int(a.shape[0]),
         "k": k,
         "sigma": sigma,
+        "tol": tol,
         "seconds": sorted(times),
         "median_seconds": float(np.median(times)),
         "eigenvalues": values.tolist(),
