@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# Spectrum benchmark: `meshseq spectrum` vs SciPy eigsh (ARPACK + SuperLU,
-# Debian python3-scipy) for the k smallest pairs of -W phi = lambda M phi,
-# beta = 1, on the shared sequences; both end to end from W and M (the
-# factorisation included), residuals measured the same way.
+# Spectrum benchmark: `meshseq spectrum` vs Spectra 1.0 over CHOLMOD
+# (benches/spectra_bench.cpp; Debian libspectra-dev, libsuitesparse-dev) and
+# vs SciPy eigsh (ARPACK + SuperLU, Debian python3-scipy) for the k smallest
+# pairs of -W phi = lambda M phi, beta = 1, on the shared sequences; all end
+# to end from W and M (the factorisation included), the same shift, residuals
+# measured the same way. MESHSEQ_SKIP_SCIPY=1 leaves SciPy out (minutes per
+# case).
 #
 #   benches/run_spectrum_bench.sh K sequence ...
 #
@@ -20,6 +23,8 @@ shift
 work="$(mktemp -d "${TMPDIR:-/tmp}/meshseq-spectrum-bench.XXXXXX")"
 trap 'rm -rf "$work"' EXIT
 echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p')"
+g++ -O2 -DNDEBUG -I/usr/include/eigen3 -I/usr/include/suitesparse \
+  -o "$work/spectra_bench" "$here/spectra_bench.cpp" -lcholmod
 for name in "$@"; do
   echo "== $name, k = $k"
   "$bin" laplacian "$data/$name" --beta 1 --out "$work/$name.mtx" > /dev/null
@@ -36,6 +41,22 @@ print(f"meshseq: n = {r['unknowns']}, spectrum {s['spectrum_total']:.2f} s (fact
       f"{r['steps']} steps, {r['restarts']} restarts, {r['solves']} solves; "
       f"max residual {r['max_residual']:.2e}, orthonormality {r['orthonormality_error']:.2e}")
 PY
+  echo "load before Spectra: $(uptime)"
+  "$work/spectra_bench" "$work/$name.mtx" "$work/$name.mass.mtx" "$k" "$sigma" 1e-10 \
+    > "$work/$name-spectra.json"
+  echo "load after Spectra:  $(uptime)"
+  $py - "$work/$name-spectrum/report.json" "$work/$name-spectra.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1])); s = json.load(open(sys.argv[2]))
+ours, theirs = r["seconds"]["spectrum_total"], s["seconds"]
+dev = max(abs(a - b) / max(abs(b), 1e-300) for a, b in zip(r["eigenvalues"][1:], s["eigenvalues"][1:]))
+print(f"Spectra {s['spectra']} + CHOLMOD (ncv {s['ncv']}, tol {s['tol']:g}): {theirs:.2f} s "
+      f"(factor {s['factor_seconds']:.2f}, {s['solves']} solves {s['solve_seconds']:.2f}, "
+      f"{s['iterations']} restarts); max residual {s['max_residual']:.2e}, "
+      f"orthonormality {s['orthonormality_error']:.2e}")
+print(f"ratio meshseq / Spectra = {ours / theirs:.3f}; eigenvalues (past the kernel) agree to {dev:.1e} relative")
+PY
+  [ "${MESHSEQ_SKIP_SCIPY:-0}" = 1 ] && continue
   echo "load before scipy: $(uptime)"
   $py "$here/spectrum_scipy.py" "$work/$name.mtx" "$work/$name.mass.mtx" "$k" "$sigma" 1 "${MESHSEQ_SCIPY_TOL:-0}" > "$work/$name-scipy.json"
   echo "load after scipy:  $(uptime)"
