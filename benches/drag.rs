@@ -18,7 +18,8 @@
 //! Printed: per-step `deform` seconds after the first (median, worst), their
 //! ratio, the iterations, and how far each drag step's result is from the
 //! rebuild path's (a cold solve of the same targets), relative to the
-//! stopping tolerance.
+//! stopping tolerance, and at a few steps how far each path's result is from
+//! the converged solution (a cold solve to 1e-6 of the diagonal).
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -117,6 +118,43 @@ fn run(lap: &Laplacian, window: (usize, usize), key: usize, drag: bool, anderson
     out
 }
 
+/// Steps at which each path is also compared with a converged solve.
+const CHECKED_STEPS: [usize; 3] = [4, 8, 12];
+
+/// The targets of `step` solved cold to 1e-6 of the diagonal (objective rule
+/// off): what every path's stopped result approximates.
+fn converged(lap: &Laplacian, window: (usize, usize), key: usize, step: usize) -> Vec<Vec3> {
+    let options = ArapOptions {
+        warm_start: false,
+        tolerance: Some(1e-6 * lap.sequence().bounding_box_diagonal()),
+        objective_tolerance: Some(0.0),
+        max_iterations: 5000,
+        ..ArapOptions::default()
+    };
+    let mut s = ArapSession::with_laplacian(lap, options).expect("session");
+    s.set_window(window.0, window.1).expect("window");
+    let rest = lap.sequence().frame(key).to_vec();
+    s.add_key_frame(KeyFrame::Handles {
+        frame: key,
+        handles: drag_handles(&rest, step),
+        method: Default::default(),
+    })
+    .expect("key frame");
+    let st = s.deform(None).expect("deform");
+    assert!(
+        st.converged,
+        "the converged solve of step {step} did not converge"
+    );
+    s.positions().to_vec()
+}
+
+fn largest_distance(a: &[Vec3], b: &[Vec3]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| norm(sub(*p, *q)))
+        .fold(0.0, f64::max)
+}
+
 fn bench(name: &str, window: (usize, usize), key: usize) {
     let Some(seq) = load(name) else { return };
     let lap = Laplacian::new(seq.clone(), &LaplacianOptions::default()).expect("operator");
@@ -193,6 +231,31 @@ fn bench(name: &str, window: (usize, usize), key: usize) {
         old_worst / new_worst,
         steps.join(" ")
     );
+    let references: Vec<Vec<Vec3>> = CHECKED_STEPS
+        .iter()
+        .map(|&step| converged(&lap, window, key, step))
+        .collect();
+    for (label, r) in [
+        ("rebuild + cold", &old),
+        ("set targets + warm", &new),
+        ("set targets + warm, plain", &plain),
+    ] {
+        let d: Vec<String> = CHECKED_STEPS
+            .iter()
+            .zip(&references)
+            .map(|(&step, reference)| {
+                format!(
+                    "{:.2}",
+                    largest_distance(&r.results[step - 1], reference) / tolerance
+                )
+            })
+            .collect();
+        println!(
+            "  {label}: largest distance from the converged solution at steps {CHECKED_STEPS:?}, \
+             in tolerances: {}",
+            d.join(" ")
+        );
+    }
 }
 
 fn main() {
