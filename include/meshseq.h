@@ -326,6 +326,9 @@ typedef struct meshseq_arap_options {
     /**
      * Stop when no coordinate changes by more than this between iterations (same unit as the
      * positions), finite and >= 0; 0 (default): 1e-3 times the rest bounding-box diagonal.
+     * This bounds the last step, not the distance from the converged solution, which is larger
+     * when the iteration converges slowly (27-113 tolerances on the drag edits of
+     * docs/BENCHMARKS.md at the default): lower it when accuracy matters more than speed.
      */
     double tolerance;
     /**

@@ -64,7 +64,11 @@ pub struct ArapOptions {
     pub kappa: Option<f64>,
     /// Stop when no spatial coordinate changes by more than this between two
     /// iterations; `None`: [`DEFAULT_RELATIVE_TOLERANCE`] times the rest
-    /// bounding-box diagonal (the paper used 1e-3 absolute).
+    /// bounding-box diagonal (the paper used 1e-3 absolute). This bounds the
+    /// last step, not the distance from the converged solution, which is
+    /// larger when the iteration converges slowly: the drag edits of
+    /// docs/BENCHMARKS.md stopped at the default 27–113 tolerances from it.
+    /// Lower it when accuracy matters more than speed.
     pub tolerance: Option<f64>,
     /// Also stop when the penalised objective decreased over an iteration
     /// by less than this fraction of its value (dimensionless, finite,
