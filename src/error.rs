@@ -108,6 +108,16 @@ impl Error {
     pub fn message(&self) -> &str {
         &self.message
     }
+
+    /// A cancellation (a progress callback asked to stop inside a stage of a
+    /// longer job) with `context: ` before its message, saying where in
+    /// the job it stopped; any other error unchanged.
+    pub(crate) fn cancelled_in(mut self, context: impl fmt::Display) -> Self {
+        if self.kind == ErrorKind::Cancelled {
+            self.message = format!("{context}: {}", self.message);
+        }
+        self
+    }
 }
 
 impl fmt::Display for Error {
@@ -167,4 +177,23 @@ pub(crate) fn try_vec<T: Clone + Send + Sync>(len: usize, value: T) -> Result<Ve
         v.resize(len, value);
     }
     Ok(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_a_cancellation_is_told_where_it_stopped() {
+        let cancelled = Error::new(ErrorKind::Cancelled, "cancelled by the callback")
+            .cancelled_in(format_args!("step {} of {}", 2, 3));
+        assert_eq!(cancelled.kind(), ErrorKind::Cancelled);
+        assert_eq!(
+            cancelled.message(),
+            "step 2 of 3: cancelled by the callback"
+        );
+        let other = Error::invalid_argument("frame 4 is out of range").cancelled_in("step 2 of 3");
+        assert_eq!(other.kind(), ErrorKind::InvalidArgument);
+        assert_eq!(other.message(), "frame 4 is out of range");
+    }
 }

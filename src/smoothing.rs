@@ -363,17 +363,12 @@ pub fn smooth_with_progress(
         stage: SmoothingStage::Steps,
     };
     // An error of a step's assembly or factorisation, its cancel named.
-    let in_step = |step: usize, e: Error| match e.kind() {
-        ErrorKind::Cancelled => Error::new(
-            ErrorKind::Cancelled,
-            format!(
-                "smoothing step {} of {}: {}",
-                step + 1,
-                opts.iterations,
-                e.message()
-            ),
-        ),
-        _ => e,
+    let in_step = |step: usize, e: Error| {
+        e.cancelled_in(format_args!(
+            "smoothing step {} of {}",
+            step + 1,
+            opts.iterations
+        ))
     };
     if opts.strength == 0.0 {
         if !progress(between(0, 0)) {

@@ -206,12 +206,7 @@ pub(super) fn run(
                     wanted: k,
                 })
             })
-            .map_err(|e| match e.kind() {
-                ErrorKind::Cancelled => {
-                    Error::new(ErrorKind::Cancelled, format!("spectrum: {}", e.message()))
-                }
-                _ => e,
-            })?,
+            .map_err(|e| e.cancelled_in("spectrum"))?,
             None => Factor::new(&spec, &opts.factor)?,
         };
         report.factor_seconds = t.elapsed().as_secs_f64();
