@@ -265,6 +265,7 @@ _PROTOTYPES = {
         [_H, c_size_t, c_void_p, c_void_p, c_size_t, P(KeyFrameOptions)],
     ),
     "meshseq_arap_add_key_frame_positions_f64": (c_int32, [_H, c_size_t, c_void_p]),
+    "meshseq_arap_set_key_frame_targets": (c_int32, [_H, c_size_t, c_void_p, c_size_t]),
     "meshseq_arap_clear_key_frames": (c_int32, [_H]),
     "meshseq_arap_reset": (c_int32, [_H]),
     "meshseq_arap_deform": (c_int32, [_H, PROGRESS_FN, c_void_p, P(ArapStats)]),

@@ -18,6 +18,33 @@ def _void(a):
     return a.ctypes.data_as(ctypes.c_void_p)
 
 
+def _options(settings):
+    """The C options struct of the constructor's keyword settings."""
+    opts = L.defaults(L.ArapOptions, L.lib().meshseq_arap_options_default)
+    opts.beta = float(settings["beta"])
+    opts.kappa = float(settings["kappa"])
+    opts.tolerance = float(settings["tolerance"])
+    opts.max_iterations = int(settings["max_iterations"])
+    opts.anchor_roi_boundary = 1 if settings["anchor_roi_boundary"] else 0
+    opts.anchor_window_ends = 1 if settings["anchor_window_ends"] else 0
+    try:
+        opts.time_mode = _TIME[settings["time"]]
+        opts.weighting = _WEIGHTING[settings["weighting"]]
+    except KeyError as e:
+        raise ValueError(f"time must be free/fixed and weighting dec/uniform/"
+                         f"uniform-gaussian-time, got {e.args[0]!r}") from None
+    opts.gaussian_sigma = float(settings["gaussian_sigma"])
+    opts.gaussian_radius = int(settings["gaussian_radius"])
+    opts.objective_tolerance = float(settings["objective_tolerance"])
+    opts.warm_start = 1 if settings["warm_start"] else 0
+    opts.beta_relative = float(settings["beta_relative"])
+    anderson = int(settings["anderson"])
+    if anderson < 0:
+        raise ValueError(f"anderson must be >= 0, got {anderson}")
+    opts.anderson_history = anderson
+    return opts
+
+
 _SETUP_STAGES = ("measures", "matrices", "analysis", "numeric")
 _NO_KEY_FRAME = 2 ** (8 * ctypes.sizeof(ctypes.c_size_t)) - 1
 
@@ -86,32 +113,57 @@ class ArapSession(Handle):
                  anchor_roi_boundary=True, anchor_window_ends=True, time="free",
                  weighting="dec", gaussian_sigma=1.0, gaussian_radius=2,
                  objective_tolerance=0.0, warm_start=True, beta_relative=0.0, anderson=5):
+        settings = dict(beta=beta, kappa=kappa, tolerance=tolerance,
+                        max_iterations=max_iterations, anchor_roi_boundary=anchor_roi_boundary,
+                        anchor_window_ends=anchor_window_ends, time=time, weighting=weighting,
+                        gaussian_sigma=gaussian_sigma, gaussian_radius=gaussian_radius,
+                        objective_tolerance=objective_tolerance, warm_start=warm_start,
+                        beta_relative=beta_relative, anderson=anderson)
         lib = L.lib()
-        opts = L.defaults(L.ArapOptions, lib.meshseq_arap_options_default)
-        opts.beta = float(beta)
-        opts.kappa = float(kappa)
-        opts.tolerance = float(tolerance)
-        opts.max_iterations = int(max_iterations)
-        opts.anchor_roi_boundary = 1 if anchor_roi_boundary else 0
-        opts.anchor_window_ends = 1 if anchor_window_ends else 0
-        try:
-            opts.time_mode = _TIME[time]
-            opts.weighting = _WEIGHTING[weighting]
-        except KeyError as e:
-            raise ValueError(f"time must be free/fixed and weighting dec/uniform/"
-                             f"uniform-gaussian-time, got {e.args[0]!r}") from None
-        opts.gaussian_sigma = float(gaussian_sigma)
-        opts.gaussian_radius = int(gaussian_radius)
-        opts.objective_tolerance = float(objective_tolerance)
-        opts.warm_start = 1 if warm_start else 0
-        opts.beta_relative = float(beta_relative)
-        if int(anderson) < 0:
-            raise ValueError(f"anderson must be >= 0, got {anderson}")
-        opts.anderson_history = int(anderson)
+        opts = _options(settings)
         out = out_handle()
         L.check(lib.meshseq_arap_new(sequence._handle(), ctypes.byref(opts), ctypes.byref(out)))
         self._own(out, lib.meshseq_arap_free)
         self._shape = (sequence.n_frames, sequence.n_vertices, 3)
+        self._settings = settings
+
+    @property
+    def options(self):
+        """The session's settings, as the constructor's keywords (a copy)."""
+        return dict(self._settings)
+
+    def set_options(self, **changes):
+        """Changes some of the constructor's settings (the others stay), for
+        the next :meth:`deform`; the factorisations and the warm start are
+        kept when the changed settings do not enter them (``tolerance``,
+        ``max_iterations``, ``objective_tolerance``, ``anderson``,
+        ``warm_start``). ``beta``, ``beta_relative`` and ``weighting`` fix
+        the operator and cannot change (ValueError naming them, nothing
+        changed). The drag recipe: ``set_options(anderson=0)`` while the
+        handles move, ``set_options(anderson=5)`` and one more deform on
+        release."""
+        unknown = sorted(set(changes) - set(self._settings))
+        if unknown:
+            raise TypeError(f"set_options: unknown setting(s) {', '.join(unknown)}")
+        settings = {**self._settings, **changes}
+        opts = _options(settings)
+        L.check(L.lib().meshseq_arap_set_options(self._handle(), ctypes.byref(opts)))
+        self._settings = settings
+
+    def set_key_frame_targets(self, frame, targets):
+        """Moves the targets of key frame ``frame``'s handles (``H x 3``, in the
+        order of the vertices given to :meth:`add_key_frame_handles`) without
+        rebuilding its static system: the next :meth:`deform` reuses its
+        factorisation and starts from the previous result (the fast path of
+        an interactive drag). ``frame`` must have a handle key frame with
+        ``H`` handles."""
+        t = np.ascontiguousarray(targets, dtype=np.float64)
+        if t.ndim != 2 or t.shape[1] != 3:
+            raise ValueError(f"targets must be H x 3 (one row per handle), got {t.shape}")
+        if frame < 0:
+            raise ValueError(f"frame must be >= 0, got {frame}")
+        L.check(L.lib().meshseq_arap_set_key_frame_targets(
+            self._handle(), int(frame), _void(t), t.shape[0]))
 
     def set_region_of_interest(self, vertices=None):
         """The vertices that may move (distinct indices < V, any order), or None for all."""

@@ -159,3 +159,54 @@ def test_anderson_option_converges_in_fewer_iterations(meshseq, cow):
         meshseq.ArapSession(cow, anderson=1000)
     with pytest.raises(ValueError, match="anderson"):
         meshseq.ArapSession(cow, anderson=-1)
+
+
+def test_a_drag_moves_targets_without_refactorising(meshseq, cow):
+    """The host's drag recipe: handles once, the plain iteration while the
+    targets move, the default (accelerated) iteration on release."""
+    top, bottom, shift = _cow_edit(cow)
+    rest = cow.positions[KEY]
+    vertices = np.concatenate([top, bottom])
+
+    def targets(fraction):
+        return np.concatenate([rest[top] + [fraction * shift, 0, 0], rest[bottom]])
+
+    def drag(session, bad_calls):
+        session.set_window(*WINDOW)
+        session.add_key_frame_handles(KEY, vertices, targets(0.25))
+        first = session.deform()
+        assert first.factor_seconds > 0.0
+        session.set_options(anderson=0)
+        assert session.options["anderson"] == 0
+        for fraction in (0.5, 0.75, 1.0):
+            session.set_key_frame_targets(KEY, targets(fraction))
+            step = session.deform()
+            # Neither the window's operator nor the space-time system is rebuilt.
+            assert step.factor_seconds == 0.0
+            moved = session.positions[KEY][top] - rest[top]
+            assert abs(float(np.median(moved[:, 0])) - fraction * shift) < 0.05 * shift
+        bad_calls(session)
+        session.set_options(anderson=5)
+        release = session.deform()
+        assert release.factor_seconds == 0.0
+        assert np.abs(session.positions[KEY][top] - targets(1.0)[: len(top)]).max() < 1e-2 * shift
+        return session.positions
+
+    def rejected(session):
+        """Bad calls, each named, none changing the session."""
+        with pytest.raises(ValueError, match="beta"):
+            session.set_options(beta=2.0)
+        assert session.options["beta"] == 1.0
+        with pytest.raises(TypeError, match="betta"):
+            session.set_options(betta=2.0)
+        with pytest.raises(ValueError, match=str(len(vertices))):
+            session.set_key_frame_targets(KEY, targets(0.0)[:-1])
+        with pytest.raises(ValueError, match="x 3"):
+            session.set_key_frame_targets(KEY, targets(0.0)[:, :2])
+        with pytest.raises(ValueError):
+            session.set_key_frame_targets(KEY + 1, targets(0.0))
+
+    with meshseq.ArapSession(cow, beta=1.0) as a, meshseq.ArapSession(cow, beta=1.0) as b:
+        with_bad_calls = drag(a, rejected)
+        without = drag(b, lambda session: None)
+    np.testing.assert_array_equal(with_bad_calls.view(np.uint64), without.view(np.uint64))
