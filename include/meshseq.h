@@ -584,9 +584,9 @@ typedef struct meshseq_factor_options {
      * subtrees of the elimination tree at once, then parallel dense kernels on the largest
      * supernodes; simplicial: parallel dense kernels); 0: sequential (default). Supernodal
      * solves use the library's threads for independent subtrees either way; the factor is the
-     * same for any thread count. Caution: the parallel dense kernel allocates a 64 MiB scratch
-     * buffer per worker thread on first use and aborts the process if that allocation fails
-     * (where the sequential factorisation returns MESHSEQ_ERR_OUT_OF_MEMORY).
+     * same for any thread count. The dense kernels' per-thread scratch (twice the L3 cache) is
+     * made by each of the library's threads when the pool starts, so neither mode allocates it
+     * later.
      */
     uint32_t parallel;
 } meshseq_factor_options;

@@ -130,6 +130,7 @@ pub use duals::{DualMeasures, QuadratureStats, SpatialDual};
 pub use error::{Error, ErrorKind, Result};
 pub use factor::{
     Diagonal, Factor, FactorOptions, FactorProgress, FactorStage, Ordering, SystemSpec,
+    prepare_dense_kernel_scratch,
 };
 pub use noise::{Noise, NoiseModel, NoiseRng, vertex_normals};
 pub use operator::{

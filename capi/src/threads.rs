@@ -20,6 +20,11 @@ fn build(n: usize) -> Result<ThreadPool> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(n)
         .thread_name(|i| format!("{THREAD_PREFIX}{i}"))
+        // Each thread makes the dense kernels' scratch while memory is
+        // available, so that the kernels never allocate it (infallibly) later.
+        .start_handler(|_| {
+            meshseq::prepare_dense_kernel_scratch();
+        })
         .build()
         .map_err(|e| {
             Error::new(

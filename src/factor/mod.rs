@@ -13,6 +13,7 @@
 //! the permutation is applied once per analysis, not per numeric
 //! factorisation, and the pivot check below can read the permuted diagonal.
 
+mod dense_scratch;
 mod metis;
 mod numeric;
 mod ordering;
@@ -20,6 +21,8 @@ mod ordering;
 mod progress_tests;
 mod solve;
 mod system;
+
+pub use dense_scratch::prepare_dense_kernel_scratch;
 
 use std::sync::Arc;
 
@@ -83,10 +86,14 @@ pub struct FactorOptions {
     /// either way. Results do not depend on the thread count.
     ///
     /// Not the default although it measured faster on a quiet machine
-    /// (docs/BENCHMARKS.md): the dense kernel it runs on each worker thread
-    /// allocates a 64 MiB scratch buffer on its first use, infallibly, so
-    /// under an address-space limit the process aborts where the sequential
-    /// factorisation returns [`ErrorKind::OutOfMemory`](crate::ErrorKind).
+    /// (docs/BENCHMARKS.md). faer's dense kernels, which both modes run,
+    /// allocate a per-thread scratch buffer (twice the L3 cache) on a
+    /// thread's first large product, infallibly: a thread that has not made
+    /// it aborts the process when memory is short, where the library's own
+    /// allocations fail with [`ErrorKind::OutOfMemory`](crate::ErrorKind).
+    /// The parallel mode runs them on every worker thread; a pool whose
+    /// threads call [`prepare_dense_kernel_scratch`] when they start (the C
+    /// library's does) has them made up front.
     pub parallel: bool,
 }
 
