@@ -246,6 +246,17 @@ pub struct EditArgs {
     /// 5; 0: the plain local/global iteration).
     #[arg(long, value_name = "M")]
     pub anderson: Option<usize>,
+    /// Stop when no coordinate moved by more than T times the rest
+    /// bounding-box diagonal in an iteration (default 1e-3). This bounds the
+    /// last step, not the distance from the converged edit, which can be tens
+    /// of times larger: lower it when accuracy matters.
+    #[arg(long, value_name = "T", value_parser = parse_tolerance, allow_negative_numbers = true)]
+    pub tolerance: Option<f64>,
+    /// Also stop when the penalised objective decreased by less than this
+    /// fraction of its value over an iteration (default 1e-5; 0 turns this
+    /// rule off).
+    #[arg(long, value_name = "T", value_parser = parse_tolerance, allow_negative_numbers = true)]
+    pub objective_tolerance: Option<f64>,
     /// View direction of the contact sheet (looking along -AXIS).
     #[arg(long, value_enum, default_value_t = ViewAxis::Z)]
     pub view: ViewAxis,
@@ -395,6 +406,15 @@ fn parse_beta(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
         Ok(b) if b.is_finite() && b > 0.0 => Ok(b),
         Ok(b) => Err(format!("beta must be finite and > 0, got {b}")),
+        Err(_) => Err(format!("'{s}' is not a number")),
+    }
+}
+
+/// A finite tolerance >= 0.
+fn parse_tolerance(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+        Ok(x) => Err(format!("the tolerance must be finite and >= 0, got {x}")),
         Err(_) => Err(format!("'{s}' is not a number")),
     }
 }

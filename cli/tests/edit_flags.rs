@@ -68,4 +68,32 @@ fn flags_override_the_edit_file() {
         "free window end moved by only {}",
         moved(&frame0)
     );
+
+    // The stopping rules: a tighter coordinate tolerance (relative to the
+    // diagonal) and the objective rule off take more iterations.
+    let diag = seq.bounding_box_diagonal();
+    let close =
+        |v: &serde_json::Value, want: f64| (v.as_f64().unwrap() - want).abs() <= 1e-9 * want;
+    assert!(close(&anchored["options"]["tolerance"], 1e-3 * diag));
+    assert_eq!(anchored["options"]["objective_tolerance"], 1e-5);
+    let (tight, _) = run(
+        "c",
+        &[
+            "--tolerance",
+            "1e-7",
+            "--objective-tolerance",
+            "0",
+            "--max-iterations",
+            "2000",
+        ],
+    );
+    assert!(close(&tight["options"]["tolerance"], 1e-7 * diag));
+    assert_eq!(tight["options"]["objective_tolerance"], 0.0);
+    assert_eq!(tight["stopped_by"], "converged: coordinate tolerance");
+    assert!(
+        tight["iterations"].as_u64().unwrap() > anchored["iterations"].as_u64().unwrap(),
+        "{} vs {}",
+        tight["iterations"],
+        anchored["iterations"]
+    );
 }

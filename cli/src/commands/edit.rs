@@ -125,8 +125,14 @@ fn plan(
             .unwrap_or(defaults.max_iterations),
         time,
         anderson: args.anderson.unwrap_or(defaults.anderson),
+        tolerance: args
+            .tolerance
+            .map(|t| t * seq.bounding_box_diagonal())
+            .or(defaults.tolerance),
+        objective_tolerance: args.objective_tolerance.or(defaults.objective_tolerance),
         ..defaults
     };
+
     if !(options.beta.is_finite() && options.beta > 0.0) {
         return Err(CliError::runtime(format!(
             "beta must be finite and > 0, got {}",
@@ -184,6 +190,12 @@ fn report(
             "roi_boundary_anchors": plan.options.anchor_roi_boundary,
             "max_iterations": plan.options.max_iterations,
             "anderson_history": plan.options.anderson,
+            "tolerance": plan.options.tolerance.unwrap_or(
+                meshseq::DEFAULT_RELATIVE_TOLERANCE * seq.bounding_box_diagonal()
+            ),
+            "objective_tolerance": plan.options.objective_tolerance.unwrap_or(
+                meshseq::DEFAULT_OBJECTIVE_TOLERANCE
+            ),
             "weighting": describe(&plan.options.weighting),
             "kappa": st.kappa,
         },
