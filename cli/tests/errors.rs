@@ -199,7 +199,10 @@ fn usage_errors_exit_with_2() {
         (&["--window", "3"][..], "--window"),
         (&["--window", "4:1"][..], "ends before it starts"),
         (&["--beta", "-1"][..], "beta must be finite and > 0"),
-        (&["--tolerance", "-0.001"][..], "the tolerance must be finite and >= 0"),
+        (
+            &["--tolerance", "-0.001"][..],
+            "the tolerance must be finite and >= 0",
+        ),
         (
             &["--objective-tolerance", "nan"][..],
             "the tolerance must be finite",
