@@ -125,6 +125,11 @@ class ArapStats(ctypes.Structure):
         ("local_seconds", c_double),
         ("global_seconds", c_double),
         ("key_frame_seconds", c_double),
+        ("stopped_by", c_uint32),
+        ("key_frame_iterations", c_size_t),
+        ("beta", c_double),
+        ("anderson_accepted", c_size_t),
+        ("anderson_rejected", c_size_t),
     ]
 
 

@@ -12,6 +12,7 @@ from ._progress import ProgressCallback
 _TIME = {"free": 0, "fixed": 1}
 _WEIGHTING = {"dec": 0, "uniform": 1, "uniform-gaussian-time": 2}
 _METHOD = {"arap": 0, "sr-arap": 1}
+_STOPPED_BY = {0: "iteration limit", 1: "coordinates", 2: "objective"}
 
 
 def _void(a):
@@ -90,6 +91,15 @@ class ArapStats:
     local_seconds: float
     global_seconds: float
     key_frame_seconds: float
+    #: Which rule ended the space-time iteration: ``"coordinates"``,
+    #: ``"objective"`` or ``"iteration limit"``.
+    stopped_by: str
+    key_frame_iterations: int
+    #: The beta used (the resolved value when ``beta_relative`` was given).
+    beta: float
+    #: Accelerated steps kept and refused (both 0 for the plain iteration).
+    anderson_accepted: int
+    anderson_rejected: int
 
 
 class ArapSession(Handle):
@@ -262,6 +272,11 @@ class ArapSession(Handle):
             local_seconds=stats.local_seconds,
             global_seconds=stats.global_seconds,
             key_frame_seconds=stats.key_frame_seconds,
+            stopped_by=_STOPPED_BY.get(stats.stopped_by, "iteration limit"),
+            key_frame_iterations=stats.key_frame_iterations,
+            beta=stats.beta,
+            anderson_accepted=stats.anderson_accepted,
+            anderson_rejected=stats.anderson_rejected,
         )
 
     @property

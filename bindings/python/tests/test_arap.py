@@ -183,12 +183,17 @@ def test_a_drag_moves_targets_without_refactorising(meshseq, cow):
             step = session.deform()
             # Neither the window's operator nor the space-time system is rebuilt.
             assert step.factor_seconds == 0.0
+            assert (step.anderson_accepted, step.anderson_rejected) == (0, 0)
+            assert step.stopped_by in ("coordinates", "objective")
+            assert step.beta == 1.0
             moved = session.positions[KEY][top] - rest[top]
             assert abs(float(np.median(moved[:, 0])) - fraction * shift) < 0.05 * shift
         bad_calls(session)
         session.set_options(anderson=5)
         release = session.deform()
         assert release.factor_seconds == 0.0
+        assert release.anderson_accepted > 0
+        assert release.key_frame_iterations >= 1
         assert np.abs(session.positions[KEY][top] - targets(1.0)[: len(top)]).max() < 1e-2 * shift
         return session.positions
 
@@ -210,3 +215,24 @@ def test_a_drag_moves_targets_without_refactorising(meshseq, cow):
         with_bad_calls = drag(a, rejected)
         without = drag(b, lambda session: None)
     np.testing.assert_array_equal(with_bad_calls.view(np.uint64), without.view(np.uint64))
+
+
+def test_stats_report_the_beta_a_relative_beta_resolved_to(meshseq, cow):
+    top, bottom, shift = _cow_edit(cow)
+    rest = cow.positions[KEY]
+    vertices = np.concatenate([top, bottom])
+    targets = np.concatenate([rest[top] + [shift, 0, 0], rest[bottom]])
+
+    def edit(**options):
+        with meshseq.ArapSession(cow, **options) as session:
+            session.set_window(KEY - 1, KEY + 1)
+            session.add_key_frame_handles(KEY, vertices, targets)
+            stats = session.deform()
+            return stats, session.positions
+
+    relative, by_ratio = edit(beta_relative=0.5)
+    assert relative.beta > 0.0 and relative.beta != 1.0
+    # The resolved beta, given as such, is the same edit, bit for bit.
+    absolute, given = edit(beta=relative.beta)
+    assert absolute.beta == relative.beta
+    np.testing.assert_array_equal(by_ratio.view(np.uint64), given.view(np.uint64))
