@@ -3,7 +3,6 @@
 
 use std::mem::size_of;
 
-use crate::boundary::null;
 use crate::error::{Error, Result, checked_mul};
 use crate::status::*;
 use crate::versioned::{Versioned, check_size};
@@ -30,7 +29,7 @@ pub(crate) fn slice<'a, T>(ptr: *const T, len: usize, name: &str) -> Result<&'a 
         return Ok(&[]);
     }
     if ptr.is_null() {
-        return Err(null(name));
+        return Err(Error::null(name));
     }
     check_byte_size::<T>(len, name)?;
     // SAFETY: the documented contract of every entry point is that a non-NULL
@@ -46,7 +45,7 @@ pub(crate) fn slice_mut<'a, T>(ptr: *mut T, len: usize, name: &str) -> Result<&'
         return Ok(&mut []);
     }
     if ptr.is_null() {
-        return Err(null(name));
+        return Err(Error::null(name));
     }
     check_byte_size::<T>(len, name)?;
     // SAFETY: as for `slice`, and the caller guarantees exclusive access to
@@ -92,7 +91,7 @@ pub(crate) fn struct_size<T>(ptr: *const T) -> Option<usize> {
 /// Writes `value` through the out-pointer `ptr` (argument `name`).
 pub(crate) fn write<T>(ptr: *mut T, value: T, name: &str) -> Result<()> {
     if ptr.is_null() {
-        return Err(null(name));
+        return Err(Error::null(name));
     }
     // SAFETY: a non-NULL out-pointer argument points to writable storage for
     // one `T` (the documented contract).
@@ -159,7 +158,7 @@ pub(crate) fn write_versioned<T: Versioned>(ptr: *mut T, value: &T, size: usize)
 /// The NUL-terminated UTF-8 string at `ptr` (argument `name`).
 pub(crate) fn c_str<'a>(ptr: *const std::ffi::c_char, name: &str) -> Result<&'a str> {
     if ptr.is_null() {
-        return Err(null(name));
+        return Err(Error::null(name));
     }
     // SAFETY: a non-NULL string argument is NUL-terminated and valid for the call.
     let s = unsafe { std::ffi::CStr::from_ptr(ptr) };

@@ -11,7 +11,6 @@ from ._handle import out_handle
 from ._progress import ProgressCallback
 from .arap import _indices
 from .laplacian import _DEGENERATE, _SPATIAL_DUAL, _choice
-from .sequence import Sequence
 
 
 _SMOOTHING_STAGES = ("steps", "measures", "matrices", "analysis", "numeric")
@@ -93,7 +92,9 @@ def smooth(sequence, strength=1.0, beta=1.0, iterations=1, reassemble=True,
         hf.ctypes.data_as(ctypes.c_void_p) if hf.size else None, hf.size,
         callback.c_callback, None, ctypes.byref(out))
     callback.check(status)
-    return Sequence._adopt(out)
+    # The result is of the input's class (no import of the sequence module,
+    # whose `Sequence.smoothed` calls this function).
+    return type(sequence)._adopt(out)
 
 
 def _held(values, name):
