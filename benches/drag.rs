@@ -195,13 +195,7 @@ fn bench(name: &str, window: (usize, usize), key: usize) {
         r.results
             .iter()
             .zip(&old.results)
-            .map(|(a, b)| {
-                a.iter()
-                    .zip(b)
-                    .map(|(p, q)| norm(sub(*p, *q)))
-                    .fold(0.0, f64::max)
-                    / tolerance
-            })
+            .map(|(a, b)| largest_distance(a, b) / tolerance)
             .fold(0.0, f64::max)
     };
     println!(
@@ -215,13 +209,7 @@ fn bench(name: &str, window: (usize, usize), key: usize) {
         .results
         .iter()
         .zip(&new.results)
-        .map(|(a, b)| {
-            a.iter()
-                .zip(b)
-                .map(|(p, q)| norm(sub(*p, *q)))
-                .fold(0.0, f64::max)
-                / tolerance
-        })
+        .map(|(a, b)| largest_distance(a, b) / tolerance)
         .collect();
     let steps: Vec<String> = distance.iter().map(|d| format!("{d:.2}")).collect();
     println!(
