@@ -423,20 +423,15 @@ impl<F: Integrand<N>, const N: usize> Adaptive<'_, F, N> {
             if rest != 0 {
                 let (x8, w8) = mapped::<8>(a, b);
                 let envelope = self.f.envelope_sum(&x8, &w8).map(f64::abs);
+                // At the depth limit, also the limit's own tolerance.
+                let at_limit = |c: usize| {
+                    level == MAX_DEPTH
+                        && (q8[c] - q4[c]).abs() <= DEPTH_LIMIT_TOLERANCE * envelope[c]
+                };
                 for c in 0..N {
-                    if rest & (1 << c) != 0 && passes(c, envelope[c]) {
+                    if rest & (1 << c) != 0 && (passes(c, envelope[c]) || at_limit(c)) {
                         rest &= !(1 << c);
                         self.accept(c, q8[c], level);
-                    }
-                }
-                if level == MAX_DEPTH {
-                    for c in 0..N {
-                        if rest & (1 << c) != 0
-                            && (q8[c] - q4[c]).abs() <= DEPTH_LIMIT_TOLERANCE * envelope[c]
-                        {
-                            rest &= !(1 << c);
-                            self.accept(c, q8[c], level);
-                        }
                     }
                 }
             }
