@@ -111,8 +111,9 @@ class ArapSession(Handle):
     objective_tolerance=0.0, warm_start=True, beta_relative=0.0, anderson=5)``
     (``kappa`` 0: automatic; ``tolerance`` 0: 1e-3 of the bounding-box
     diagonal, a bound on the last step, not on the distance from the
-    converged solution, which can be tens of tolerances; ``objective_tolerance`` 0: the library's default 1e-5, negative:
-    that rule off; ``beta_relative`` r > 0: beta = r (mean edge / mean frame
+    converged solution, which can be tens of tolerances;
+    ``objective_tolerance`` 0: the library's default 1e-5, negative: that
+    rule off; ``beta_relative`` r > 0: beta = r (mean edge / mean frame
     interval)^2; ``anderson``: history of the Anderson acceleration, 0 off).
     Region of interest: all vertices; window: all frames; no key frames. The
     operator is assembled by the first :meth:`deform`, for the frames the
