@@ -98,15 +98,23 @@ pub fn collapses_between(a: [Vec3; 3], b: [Vec3; 3], tol: f64) -> bool {
     let n2 = cross(d1, d2);
     let n_at = |l: f64| norm(cross(add(e1, scale(l, d1)), add(e2, scale(l, d2))));
     let threshold = tol * n_at(0.0).max(n_at(1.0));
-    // q(l) = |n0 + l n1 + l^2 n2|^2; q'(l)/2 = c0 + c1 l + c2 l^2 + c3 l^3.
+    normal_critical_points([n0, n1, n2])
+        .into_iter()
+        .flatten()
+        .any(|l| n_at(l) <= threshold)
+}
+
+/// The critical points in `(0, 1)` of `|n(lambda)|^2` for the vector
+/// polynomial `n = n[0] + lambda n[1] + lambda^2 n[2]` (at most three: the
+/// roots of the cubic `(|n|^2)' / 2`), unordered.
+pub(crate) fn normal_critical_points(n: [Vec3; 3]) -> [Option<f64>; 3] {
+    let [n0, n1, n2] = n;
+    // (|n|^2)'(l) / 2 = c0 + c1 l + c2 l^2 + c3 l^3.
     let c0 = dot(n0, n1);
     let c1 = dot(n1, n1) + 2.0 * dot(n0, n2);
     let c2 = 3.0 * dot(n1, n2);
     let c3 = 2.0 * dot(n2, n2);
     cubic_roots_in_unit_interval([c0, c1, c2, c3])
-        .into_iter()
-        .flatten()
-        .any(|l| n_at(l) <= threshold)
 }
 
 /// Real roots in (0, 1) of `c0 + c1 x + c2 x^2 + c3 x^3`, found by bisection
