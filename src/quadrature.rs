@@ -17,20 +17,6 @@ pub const MAX_NODES: usize = 16;
 /// Deepest bisection level of the adaptive rule (the starting interval is level 0).
 pub const MAX_DEPTH: u32 = 30;
 
-/// At [`MAX_DEPTH`], a piece whose `Q8` and `Q4` agree to this fraction of its
-/// own envelope integral `E` is accepted although they disagree by more
-/// than the rule's tolerance of `E` (an extension of SPEC §3.4, which makes
-/// such a piece an error). On a piece `2^-31` of the interval wide, the two
-/// rules disagree by more than `1e-10 E` but less than `1e-6 E` when the
-/// integrand cannot be evaluated to `1e-10`: its rounding, not an unresolved
-/// feature. That happens next to a triangle whose normal nearly vanishes
-/// (the normal's relative rounding is about `eps |x| |e| / |n|`, `x` the
-/// coordinates and `e` the edges: 1e-11 to 2e-10 measured on a noisy samba
-/// triangle with `min |n| = 1.8e-7 max |n|`). A spike narrower than the depth
-/// limit resolves, or a singularity, still fails. Every integral the SPEC's
-/// rule converges on is unchanged.
-pub const DEPTH_LIMIT_TOLERANCE: f64 = 1e-6;
-
 /// How the time integrals over each half interval are computed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Quadrature {
@@ -423,13 +409,8 @@ impl<F: Integrand<N>, const N: usize> Adaptive<'_, F, N> {
             if rest != 0 {
                 let (x8, w8) = mapped::<8>(a, b);
                 let envelope = self.f.envelope_sum(&x8, &w8).map(f64::abs);
-                // At the depth limit, also the limit's own tolerance.
-                let at_limit = |c: usize| {
-                    level == MAX_DEPTH
-                        && (q8[c] - q4[c]).abs() <= DEPTH_LIMIT_TOLERANCE * envelope[c]
-                };
                 for c in 0..N {
-                    if rest & (1 << c) != 0 && (passes(c, envelope[c]) || at_limit(c)) {
+                    if rest & (1 << c) != 0 && passes(c, envelope[c]) {
                         rest &= !(1 << c);
                         self.accept(c, q8[c], level);
                     }
@@ -560,39 +541,6 @@ mod tests {
         let spike = adaptive(&sample1(peak, peak), 0.0, 0.5, 1e-10).unwrap();
         assert_eq!(both.value[0].to_bits(), smooth.value[0].to_bits());
         assert_eq!(both.value[1].to_bits(), spike.value[0].to_bits());
-    }
-
-    #[test]
-    fn rounding_noise_at_the_depth_limit_is_accepted() {
-        // A Lorentzian spike of width 1e-7 at 0.2 whose values carry a
-        // relative error of 1e-9 near it (as a cotangent does next to a
-        // nearly vanishing normal): Q4 and Q8 cannot agree to 1e-10 of the
-        // pieces' own envelope at any depth. The rule of SPEC §3.4 alone fails
-        // at the depth limit; the pieces there agree to far better than
-        // DEPTH_LIMIT_TOLERANCE, so they are accepted, and the result is as
-        // accurate as the values.
-        let e = 1e-7;
-        let spike = |x: f64| 1.0 / ((x - 0.2).powi(2) + e * e);
-        let noisy = |x: f64| {
-            let d = x - 0.2;
-            let noise = if d.abs() < 3.0 * e {
-                1e-9 * (d * 7.3e13).sin()
-            } else {
-                0.0
-            };
-            spike(x) * (1.0 + noise)
-        };
-        let exact = ((0.3f64 / e).atan() + (0.2f64 / e).atan()) / e;
-        let r = adaptive(&sample1(noisy, spike), 0.0, 0.5, 1e-10).unwrap();
-        assert_eq!(r.depth, MAX_DEPTH);
-        assert!(
-            ((r.value[0] - exact) / exact).abs() < 1e-9,
-            "{} vs {exact}",
-            r.value[0]
-        );
-        // Without the noise the same spike converges above the limit.
-        let clean = adaptive(&sample1(spike, spike), 0.0, 0.5, 1e-10).unwrap();
-        assert!(clean.depth < MAX_DEPTH, "depth {}", clean.depth);
     }
 
     #[test]

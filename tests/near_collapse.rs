@@ -41,39 +41,39 @@ fn below_the_threshold_is_a_collapse() {
     assert!(e.message().contains("triangle 0"), "{e}");
 }
 
-#[test]
-fn near_collapses_down_to_1e_9_get_a_cotangent_operator() {
-    // 3e-9 and 1e-9 reach the depth limit with the cotangent's rounding above
-    // the rule's tolerance (they failed before `DEPTH_LIMIT_TOLERANCE`).
-    for ratio in [1e-6, 1e-7, 1e-8, 3e-9, 1e-9] {
-        let seq = near_collapse(ratio).unwrap();
-        let lap = operator(&seq, SpatialDual::Cotangent)
-            .unwrap_or_else(|e| panic!("ratio {ratio:e}: {e}"));
-        assert!(lap.stiffness().values().iter().all(|x| x.is_finite()));
-        assert!(lap.mass().iter().all(|&m| m.is_finite() && m > 0.0));
+/// `W`'s rows sum to zero to rounding, and every value is finite.
+fn assert_a_laplacian(lap: &Laplacian, what: &str) {
+    let w = lap.stiffness();
+    let ptr = w.pattern().indptr();
+    for i in 0..w.n() {
+        let row = &w.values()[ptr[i]..ptr[i + 1]];
+        assert!(
+            row.iter().all(|x| x.is_finite()),
+            "{what}, row {i}: {row:?}"
+        );
+        let largest = row.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let sum: f64 = row.iter().sum();
+        assert!(sum.abs() <= 1e-12 * largest, "{what}, row {i}: {row:?}");
     }
+    assert!(
+        lap.mass().iter().all(|&m| m.is_finite() && m > 0.0),
+        "{what}"
+    );
 }
 
 #[test]
-fn closer_near_collapses_are_valid_and_fail_only_with_a_named_quadrature_error() {
-    for ratio in [1e-11, 1e-10, 3e-10] {
+fn every_valid_near_collapse_gets_an_operator_with_both_duals() {
+    // SPEC's rule converges on its own down to about 1e-8; below, the spike is
+    // narrower than its 30 bisections resolve, and the cotangent integrals
+    // are taken in a variable centred on the dip (they failed with
+    // QUADRATURE_NOT_CONVERGED before, from 1e-12 to about 3e-10).
+    for ratio in [
+        1e-6, 1e-7, 1e-8, 3e-9, 1e-9, 3e-10, 1e-10, 1e-11, 3e-12, 1.01e-12,
+    ] {
         let seq = near_collapse(ratio).unwrap_or_else(|e| panic!("ratio {ratio:e}: {e}"));
-        let bary = operator(&seq, SpatialDual::Barycentric)
-            .unwrap_or_else(|e| panic!("ratio {ratio:e}, barycentric: {e}"));
-        assert!(bary.stiffness().values().iter().all(|x| x.is_finite()));
-        // The cotangent spike is narrower than 30 bisections resolve (today
-        // from 1e-12 to about 3e-10): an operator with finite values, or a
-        // named error naming the triangle and interval, never anything else.
-        match operator(&seq, SpatialDual::Cotangent) {
-            Ok(lap) => assert!(lap.stiffness().values().iter().all(|x| x.is_finite())),
-            Err(e) => {
-                assert_eq!(
-                    e.kind(),
-                    ErrorKind::QuadratureNotConverged,
-                    "ratio {ratio:e}: {e}"
-                );
-                assert!(e.message().starts_with("triangle 0, interval 0"), "{e}");
-            }
+        for dual in [SpatialDual::Cotangent, SpatialDual::Barycentric] {
+            let lap = operator(&seq, dual).unwrap_or_else(|e| panic!("ratio {ratio:e}: {e}"));
+            assert_a_laplacian(&lap, &format!("ratio {ratio:e}, {dual:?}"));
         }
     }
 }
@@ -81,12 +81,12 @@ fn closer_near_collapses_are_valid_and_fail_only_with_a_named_quadrature_error()
 /// A triangle of a smoothed noisy samba (i.i.d. noise 0.3 mean edge lengths,
 /// one space-time smoothing step; triangle 12011, frames 4 and 5), exactly:
 /// its normal dips to 1.8e-7 of its largest length, far above the threshold,
-/// but its coordinates are about 100 edge lengths from the origin, so the
-/// normal there carries a relative rounding of 1e-11 to 2e-10 and the
-/// cotangent cannot be evaluated to the rule's 1e-10. The rule of SPEC §3.4
-/// alone stopped at the depth limit ("no convergence within 30 bisections");
-/// the depth limit's own tolerance (`quadrature::DEPTH_LIMIT_TOLERANCE`)
-/// accepts those pieces.
+/// and the spike is resolved long before the depth limit; but near the dip
+/// the expanded normal cancels to a relative rounding of 1e-11 to 2e-10
+/// from one node to the next, and the rule of SPEC §3.4 cannot reach its
+/// 1e-10 of the pieces' own envelope ("no convergence within 30
+/// bisections"). In the variable centred on the dip the normal is expanded
+/// about the dip, and the values are smooth.
 #[test]
 fn a_cotangent_limited_by_rounding_gets_an_operator() {
     let bits: [[u64; 3]; 6] = [
@@ -117,15 +117,5 @@ fn a_cotangent_limited_by_rounding_gets_an_operator() {
         },
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    assert!(lap.stiffness().values().iter().all(|x| x.is_finite()));
-    assert!(lap.mass().iter().all(|&m| m.is_finite() && m > 0.0));
-    // And W stays a Laplacian: its rows sum to zero to rounding.
-    let w = lap.stiffness();
-    for i in 0..w.n() {
-        let ptr = w.pattern().indptr();
-        let row = &w.values()[ptr[i]..ptr[i + 1]];
-        let largest = row.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        let sum: f64 = row.iter().sum();
-        assert!(sum.abs() <= 1e-12 * largest, "row {i}: {row:?}");
-    }
+    assert_a_laplacian(&lap, "samba triangle 12011");
 }

@@ -395,10 +395,11 @@ fn collapsing_interval_fails_or_gets_zero_weight() {
 }
 
 #[test]
-fn unresolvable_near_collapse_is_a_named_error_or_zero_weight() {
+fn a_near_collapse_converges_and_an_unreachable_tolerance_is_a_named_error_or_zero_weight() {
     // The apex passes within ~1e-11 of the base line at lambda = 1/4: not a
-    // collapse by SPEC §1 (ratio 1e-11 > 1e-12), but the cotangent spike is
-    // narrower than 30 bisections can resolve.
+    // collapse by SPEC §1 (ratio 1e-11 > 1e-12). The cotangent spike is
+    // narrower than 30 bisections resolve; the integral is taken in the
+    // variable centred on the dip.
     let z = 1.2e-10;
     let f0 = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.5, 1.0, 0.0]];
     let f1 = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.5, -3.0, z]];
@@ -412,14 +413,25 @@ fn unresolvable_near_collapse_is_a_named_error_or_zero_weight() {
         )
         .unwrap(),
     );
-    let e = Laplacian::new(seq.clone(), &LaplacianOptions::default()).unwrap_err();
+    let lap = Laplacian::new(seq.clone(), &LaplacianOptions::default()).unwrap();
+    assert!(lap.stiffness().values().iter().all(|x| x.is_finite()));
+    // A tolerance below rounding is not reached on either half interval: a
+    // named error, or zero weight for the half intervals under `Skip`.
+    let unreachable = |degenerate| LaplacianOptions {
+        quadrature: Quadrature::Adaptive { tol: 1e-20 },
+        degenerate,
+        ..Default::default()
+    };
+    let e = Laplacian::new(seq.clone(), &unreachable(DegeneratePolicy::Fail)).unwrap_err();
     assert_eq!(e.kind(), ErrorKind::QuadratureNotConverged);
     assert!(e.message().starts_with("triangle 0, interval 0"), "{e}");
     assert!(e.message().contains("lambda in [0, 0.5]"), "{e}");
-    let lap = Laplacian::new(seq.clone(), &skip_opts()).unwrap();
-    // Frame 0's half interval is dropped, frame 1's (smooth) one is kept.
-    assert!(lap.mass()[..3].iter().all(|&m| m == 0.0));
-    assert!(lap.mass()[3..].iter().all(|&m| m > 0.0));
+    let skipped = Laplacian::new(seq.clone(), &unreachable(DegeneratePolicy::Skip)).unwrap();
+    assert!(
+        skipped.mass().iter().all(|&m| m == 0.0),
+        "{:?}",
+        skipped.mass()
+    );
     // The fixed-node mode does not notice (it is approximate by design).
     let fixed = LaplacianOptions {
         quadrature: Quadrature::Fixed { nodes: 4 },

@@ -57,6 +57,11 @@ impl MovingTriangle {
         }
     }
 
+    /// The normal's coefficients `[n0, n1, n2]`.
+    pub(super) fn normal_coefficients(&self) -> [Vec3; 3] {
+        self.normal
+    }
+
     /// `|e_c|^2` as a quadratic in `lambda`.
     fn squared_length(&self, c: usize) -> [f64; 3] {
         let (s, d) = (self.start[c], self.delta[c]);
@@ -219,6 +224,98 @@ impl Integrand<1> for AreaIntegrand<'_> {
 
     fn scale_lower_bound(&self, q8: &[f64; 1], _width: f64) -> Option<[f64; 1]> {
         Some([q8[0].abs()])
+    }
+}
+
+/// [`CotangentIntegrand`] in the variable `u` of `lambda = c + mu sinh(u)`,
+/// centred on the smallest normal of a piece on which `|n|` is monotone (`c`,
+/// the end where `|n|` is least, `mu = |n(c)| / |n'(c)|`, the width of the
+/// cotangent's spike there):
+/// the values and envelopes times `dlambda/du = mu cosh(u)`.
+///
+/// For a triangle that nearly collapses, `cot/2 ~ 1/|n|` is a spike of
+/// width `mu` that bisecting `lambda` resolves only at depth `log2(1/mu)`,
+/// and whose values the `lambda` form evaluates with a relative rounding of
+/// about `eps |n0| / |n(c)|` (the expanded normal cancels there). In `u` the
+/// spike is a smooth bump of width about 1, and the normal is expanded about
+/// `c`, `n(c + t) = m0 + t m1 + t^2 n2`: its terms are as small as `|n|`
+/// next to the dip, so the values are smooth there (the rounding of `m0` is
+/// one fixed perturbation of the triangle, not noise from node to node).
+pub(super) struct DipIntegrand<'a> {
+    triangle: &'a MovingTriangle,
+    centre: f64,
+    width: f64,
+    /// `[m0, m1, n2]`, the normal's coefficients in `t = lambda - centre`.
+    normal: [Vec3; 3],
+}
+
+impl<'a> DipIntegrand<'a> {
+    /// Centred on the end of `[l0, l1]` where `|n|` is least (`|n|` monotone
+    /// on it: no critical point of `|n|^2` inside); `None` when the normal's
+    /// derivative vanishes there too, or the width is not a positive finite
+    /// number.
+    pub(super) fn new(triangle: &'a MovingTriangle, l0: f64, l1: f64) -> Option<Self> {
+        let centre = if triangle.twice_area(l0) <= triangle.twice_area(l1) {
+            l0
+        } else {
+            l1
+        };
+        let [n0, n1, n2] = triangle.normal;
+        let m0 = [0, 1, 2].map(|x| n0[x] + centre * (n1[x] + centre * n2[x]));
+        let m1 = [0, 1, 2].map(|x| n1[x] + 2.0 * centre * n2[x]);
+        let width = dot(m0, m0).sqrt() / dot(m1, m1).sqrt();
+        (width.is_finite() && width > 0.0).then_some(DipIntegrand {
+            triangle,
+            centre,
+            width,
+            normal: [m0, m1, n2],
+        })
+    }
+
+    /// The range of `u` that maps onto `[l0, l1]`.
+    pub(super) fn range(&self, l0: f64, l1: f64) -> (f64, f64) {
+        let u = |l: f64| ((l - self.centre) / self.width).asinh();
+        (u(l0), u(l1))
+    }
+
+    /// `lambda - centre`, `dlambda/du` and `|n|` at `u`.
+    #[inline]
+    fn map(&self, u: f64) -> (f64, f64, f64) {
+        let t = self.width * u.sinh();
+        let [m0, m1, n2] = &self.normal;
+        let n = [0, 1, 2].map(|x| m0[x] + t * (m1[x] + t * n2[x]));
+        (t, self.width * u.cosh(), dot(n, n).sqrt())
+    }
+}
+
+impl Integrand<4> for DipIntegrand<'_> {
+    fn value(&self, u: f64) -> [f64; 4] {
+        let (t, jacobian, twice_area) = self.map(u);
+        let l = self.centre + t;
+        let cos = &self.triangle.cos;
+        let inv = 0.5 * jacobian / twice_area;
+        [
+            0.5 * twice_area * jacobian,
+            quadratic(&cos[0], l) * inv,
+            quadratic(&cos[1], l) * inv,
+            quadratic(&cos[2], l) * inv,
+        ]
+    }
+
+    fn sample(&self, u: f64) -> Sample<4> {
+        let (t, jacobian, twice_area) = self.map(u);
+        let l = self.centre + t;
+        let value = self.value(u);
+        let length = |c: usize| quadratic(&self.triangle.squared_length(c), l).sqrt();
+        let lengths = [length(0), length(1), length(2)];
+        let inv = 0.5 * jacobian / twice_area;
+        let envelope = [
+            value[0],
+            lengths[1] * lengths[2] * inv,
+            lengths[2] * lengths[0] * inv,
+            lengths[0] * lengths[1] * inv,
+        ];
+        Sample { value, envelope }
     }
 }
 
