@@ -227,11 +227,10 @@ impl Integrand<1> for AreaIntegrand<'_> {
     }
 }
 
-/// [`CotangentIntegrand`] in the variable `u` of `lambda = c + mu sinh(u)`,
-/// centred on the smallest normal of a piece on which `|n|` is monotone (`c`,
-/// the end where `|n|` is least, `mu = |n(c)| / |n'(c)|`, the width of the
-/// cotangent's spike there):
-/// the values and envelopes times `dlambda/du = mu cosh(u)`.
+/// [`CotangentIntegrand`] in the variable `u` of `lambda = c + mu sinh(u)`
+/// on a piece where `|n|` is monotone: `c` the end where `|n|` is least,
+/// `mu = |n(c)| / |n'(c)|` the width of the cotangent's spike there; values
+/// and envelopes times `dlambda/du = mu cosh(u)`.
 ///
 /// For a triangle that nearly collapses, `cot/2 ~ 1/|n|` is a spike of
 /// width `mu` that bisecting `lambda` resolves only at depth `log2(1/mu)`,
