@@ -17,7 +17,9 @@
 //!   noise 0.29, no flip): mass 2.05e-10 from the reference.
 //!
 //! SPEC §3.4 rev 3's acceptance rule at 1e-10 accepts pieces whose error is
-//! larger than their estimate there. The errors are printed (on stderr) when
+//! larger than their estimate there (in the first seed, one half interval
+//! accepted whole at depth 0 with `|Q8 - Q4|` = 1.5e-11 while Q8 is 3.1e-9
+//! off; docs/RELIABILITY.md). The errors are printed (on stderr) when
 //! above 1e-10, so that a run shows how far they go.
 #![no_main]
 
