@@ -68,11 +68,17 @@ impl MovingTriangle {
         dot_poly(s, d, s, d)
     }
 
+    /// `n(lambda)`, by Horner's rule in `lambda`.
+    #[inline]
+    fn normal_at(&self, l: f64) -> Vec3 {
+        let [n0, n1, n2] = &self.normal;
+        [0, 1, 2].map(|x| n0[x] + l * (n1[x] + l * n2[x]))
+    }
+
     /// `|n(lambda)| = 2 A(lambda)` (`sqrt(n.n)`: coordinates are far from overflow).
     #[inline]
     fn twice_area(&self, l: f64) -> f64 {
-        let [n0, n1, n2] = &self.normal;
-        let n = [0, 1, 2].map(|x| n0[x] + l * (n1[x] + l * n2[x]));
+        let n = self.normal_at(l);
         dot(n, n).sqrt()
     }
 
@@ -259,8 +265,8 @@ impl<'a> DipIntegrand<'a> {
         } else {
             l1
         };
-        let [n0, n1, n2] = triangle.normal;
-        let m0 = [0, 1, 2].map(|x| n0[x] + centre * (n1[x] + centre * n2[x]));
+        let [_, n1, n2] = triangle.normal;
+        let m0 = triangle.normal_at(centre);
         let m1 = [0, 1, 2].map(|x| n1[x] + 2.0 * centre * n2[x]);
         let width = dot(m0, m0).sqrt() / dot(m1, m1).sqrt();
         (width.is_finite() && width > 0.0).then_some(DipIntegrand {
@@ -287,27 +293,33 @@ impl<'a> DipIntegrand<'a> {
     }
 }
 
-impl Integrand<4> for DipIntegrand<'_> {
-    fn value(&self, u: f64) -> [f64; 4] {
+impl DipIntegrand<'_> {
+    /// The values at `u`, with `lambda` and `jacobian / (2 |n|)` for the envelopes.
+    #[inline]
+    fn values(&self, u: f64) -> ([f64; 4], f64, f64) {
         let (t, jacobian, twice_area) = self.map(u);
         let l = self.centre + t;
         let cos = &self.triangle.cos;
         let inv = 0.5 * jacobian / twice_area;
-        [
+        let value = [
             0.5 * twice_area * jacobian,
             quadratic(&cos[0], l) * inv,
             quadratic(&cos[1], l) * inv,
             quadratic(&cos[2], l) * inv,
-        ]
+        ];
+        (value, l, inv)
+    }
+}
+
+impl Integrand<4> for DipIntegrand<'_> {
+    fn value(&self, u: f64) -> [f64; 4] {
+        self.values(u).0
     }
 
     fn sample(&self, u: f64) -> Sample<4> {
-        let (t, jacobian, twice_area) = self.map(u);
-        let l = self.centre + t;
-        let value = self.value(u);
+        let (value, l, inv) = self.values(u);
         let length = |c: usize| quadratic(&self.triangle.squared_length(c), l).sqrt();
         let lengths = [length(0), length(1), length(2)];
-        let inv = 0.5 * jacobian / twice_area;
         let envelope = [
             value[0],
             lengths[1] * lengths[2] * inv,
