@@ -157,23 +157,17 @@ fn across_the_dip(
     l1: f64,
     tol: f64,
 ) -> Option<quadrature::Integral<4>> {
-    let mut cuts = [l0, l1, l1, l1, l1];
-    let mut n = 1;
-    for c in geometry::normal_critical_points(edges.normal_coefficients())
+    let inside = geometry::normal_critical_points(edges.normal_coefficients())
         .into_iter()
         .flatten()
-        .filter(|&c| l0 < c && c < l1)
-    {
-        cuts[n] = c;
-        n += 1;
-    }
-    cuts[n] = l1;
-    cuts[..=n].sort_by(f64::total_cmp);
+        .filter(|&c| l0 < c && c < l1);
+    let mut cuts: Vec<f64> = [l0, l1].into_iter().chain(inside).collect();
+    cuts.sort_by(f64::total_cmp);
     let mut sum = quadrature::Integral {
         value: [0.0; 4],
         depth: 0,
     };
-    for part in cuts[..=n].windows(2) {
+    for part in cuts.windows(2) {
         let dip = DipIntegrand::new(edges, part[0], part[1])?;
         let (u0, u1) = dip.range(part[0], part[1]);
         let r = quadrature::adaptive_integrand(&dip, u0, u1, tol).ok()?;
