@@ -132,7 +132,6 @@ fn plan(
         objective_tolerance: args.objective_tolerance.or(defaults.objective_tolerance),
         ..defaults
     };
-
     if !(options.beta.is_finite() && options.beta > 0.0) {
         return Err(CliError::runtime(format!(
             "beta must be finite and > 0, got {}",
